@@ -5,10 +5,10 @@ use mstfl_core::{MstflGains, PAPER_SAMPLE_PERIOD_S, PdGains, PidGains, StsmcGain
 use nalgebra::SVector;
 use srex_model::{SrexParams, Subject, srex};
 use srex_report::plots::run_figures;
-use srex_report::reproduce::default_task;
+use srex_report::reproduce::task_at_speed;
 use srex_report::{McapOptions, write_csv_file, write_mcap_file};
 use srex_sim::{
-    BASELINE_PD_OMEGA, BASELINE_PID, ControllerSpec, DEFAULT_M_BAR_SCALE, JointSineTask, NominalSpec, ParameterError, PlantKind, RunConfig, SensorConfig, Trajectory, TruthConfig,
+    BASELINE_PD_OMEGA, BASELINE_PID, ControllerSpec, DEFAULT_M_BAR_SCALE, JointSineTask, NominalSpec, ParameterError, PlantKind, Profile, RunConfig, SensorConfig, Trajectory, TruthConfig,
     VelocitySource, run,
 };
 use std::path::PathBuf;
@@ -63,9 +63,27 @@ pub struct SimulateArgs {
     /// Plant: rapier or analytic.
     #[arg(long, default_value = "rapier")]
     plant: String,
-    /// Physics substeps per control period.
-    #[arg(long, default_value_t = RunConfig::paper(Subject::A, ControllerSpec::mstfltdc_paper(), 1).substeps)]
-    substeps: usize,
+    /// Plant profile: ideal (the reproduction's plant) or srex (the SREx as built:
+    /// drive train, motor encoder, delay, arm on cuffs; docs/srex-as-built.md). The options
+    /// below without a default take the profile's value.
+    #[arg(long, default_value = "ideal")]
+    profile: String,
+    /// Task speed: 1 (the paper's 15 s lap), 2 or 3 (laps of 7.5 s, 5 s; the run repeats
+    /// the lap so it lasts 15 s at every speed).
+    #[arg(long, default_value_t = 1)]
+    speed: usize,
+    /// Physics substeps per control period (default: the profile's; ideal 4, srex 25).
+    #[arg(long)]
+    substeps: Option<usize>,
+    /// Actuation delay, control periods (default: the profile's; ideal 0, srex 1).
+    #[arg(long)]
+    actuation_delay: Option<usize>,
+    /// Half-width of the sample-instant jitter, s (default: the profile's; ideal 0, srex 1e-5).
+    #[arg(long)]
+    jitter: Option<f64>,
+    /// Start offset from the reference on every joint, degrees (default: the profile's; ideal 0, srex 5).
+    #[arg(long)]
+    initial_offset_deg: Option<f64>,
     /// Task: triangle or elbow (elbow flexion–extension in joint space).
     #[arg(long, default_value = "triangle")]
     task: String,
@@ -81,9 +99,10 @@ pub struct SimulateArgs {
     /// White velocity noise standard deviation, rad/s.
     #[arg(long, default_value_t = SensorConfig::default().velocity_noise_std)]
     velocity_noise: f64,
-    /// Encoder counts per joint revolution (0 = no quantisation).
-    #[arg(long, default_value_t = SensorConfig::default().counts_per_rev)]
-    encoder_counts: u64,
+    /// Encoder counts per joint revolution (0 = no quantisation; default: the profile's,
+    /// ideal 13107200 at the link, srex 200000 = 2000 per motor revolution through 100:1).
+    #[arg(long)]
+    encoder_counts: Option<u64>,
     /// Use the true velocity (plus noise) instead of the encoder's backward difference.
     #[arg(long)]
     true_velocity: bool,
@@ -147,9 +166,21 @@ fn controller(a: &SimulateArgs) -> Result<ControllerSpec, String> {
 pub fn config(a: &SimulateArgs) -> Result<RunConfig, String> {
     let spec = controller(a)?;
     let subject = parse_subject(&a.subject)?;
-    let mut cfg = RunConfig::paper(subject, spec, a.seed);
+    let profile = Profile::from_name(&a.profile).ok_or_else(|| format!("--profile must be 'ideal' or 'srex' (got '{}')", a.profile))?;
+    let mut cfg = RunConfig::for_profile(profile, subject, spec, a.seed);
     cfg.plant = PlantKind::from_name(&a.plant).ok_or_else(|| format!("--plant must be 'rapier' or 'analytic' (got '{}')", a.plant))?;
-    cfg.substeps = a.substeps;
+    if let Some(n) = a.substeps {
+        cfg.substeps = n;
+    }
+    if let Some(d) = a.actuation_delay {
+        cfg.timing.actuation_delay_samples = d;
+    }
+    if let Some(j) = a.jitter {
+        cfg.timing.jitter_s = j;
+    }
+    if let Some(o) = a.initial_offset_deg {
+        cfg.initial_offset_rad = o.to_radians();
+    }
     cfg.nominal = match a.nominal.as_deref() {
         Some("model-free") => NominalSpec::ModelFree { scale: a.m_bar_scale },
         Some("rnea") => NominalSpec::Rnea,
@@ -163,9 +194,14 @@ pub fn config(a: &SimulateArgs) -> Result<RunConfig, String> {
     cfg.disturbance.step_amplitude *= a.disturbance;
     cfg.friction.viscous *= a.friction;
     cfg.friction.coulomb *= a.friction;
+    if let Some(d) = &mut cfg.drive {
+        d.friction.breakaway *= a.friction;
+        d.friction.coulomb *= a.friction;
+        d.friction.viscous *= a.friction;
+    }
     cfg.truth.error = ParameterError { mass_rel: a.mass_error, inertia_rel: a.mass_error, ..ParameterError::default() };
     cfg.sensor = SensorConfig {
-        counts_per_rev: a.encoder_counts,
+        counts_per_rev: a.encoder_counts.unwrap_or(cfg.sensor.counts_per_rev),
         velocity: if a.true_velocity { VelocitySource::True } else { VelocitySource::BackwardDifference },
         velocity_noise_std: a.velocity_noise,
         one_sample_delay: a.delay,
@@ -180,7 +216,7 @@ pub fn config(a: &SimulateArgs) -> Result<RunConfig, String> {
 pub fn run_simulate(a: &SimulateArgs) -> Result<(), String> {
     let cfg = config(a)?;
     let task: Box<dyn Trajectory<7> + Sync> = match a.task.as_str() {
-        "triangle" => Box::new(default_task()),
+        "triangle" => Box::new(task_at_speed(a.speed).map_err(|e| e.to_string())?),
         "elbow" => Box::new(JointSineTask::elbow_flexion()),
         other => return Err(format!("--task must be 'triangle' or 'elbow' (got '{other}')")),
     };

@@ -171,6 +171,12 @@ pub fn default_task() -> TriangleTask<7> {
     TriangleTask::new(&TruthConfig::with_subject(Subject::A).nominal(), TriangleTaskConfig::srex_default())
 }
 
+/// The triangle task at `speed` × the paper's pace ([`TriangleTaskConfig::srex_at_speed`]:
+/// laps of 15 s / `speed`, 15 s in total); `speed = 1` is [`default_task`].
+pub fn task_at_speed(speed: usize) -> Result<TriangleTask<7>, ConfigError> {
+    Ok(TriangleTask::new(&TruthConfig::with_subject(Subject::A).nominal(), TriangleTaskConfig::srex_at_speed(speed)?))
+}
+
 /// Number of runs [`reproduce`] makes with `opts` (for a progress bar).
 pub fn run_count(opts: &ReproduceOptions) -> usize {
     opts.subjects.len() * (5 + opts.sweep.len()) + NOISE_STD.len() * NOISE_CUTOFF_HZ.len()

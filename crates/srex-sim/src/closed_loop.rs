@@ -17,11 +17,14 @@
 
 use crate::config::{ControllerSpec, N, NominalSpec, PlantKind, RunConfig};
 use crate::error::ConfigError;
-use crate::{AnalyticOptions, AnalyticPlant, Metrics, Plant, RapierOptions, RapierPlant, Recording, RunMetadata, Sample, Sensor, Trajectory, loads_from_model};
+use crate::{AnalyticOptions, AnalyticPlant, AsBuiltPlant, Integrator, Drive, HumanArm, Metrics, Plant, RapierOptions, RapierPlant, Recording, RunMetadata, Sample, Sensor, Trajectory, loads_from_model};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::collections::VecDeque;
 use mstfl_core::{Config, ConstantInertia, Control, Ctc, GainError, Limits, Mstfltdc, Output, Pid, Stsmc, Tdc};
 use nalgebra::{SVector, Vector3};
 use serde_json::json;
-use srex_model::{Model, RneaNominal, Subject, Workspace, forward_kinematics, srex_home};
+use srex_model::{Model, RneaNominal, Subject, Workspace, crba, forward_kinematics, srex_home};
 use std::collections::BTreeMap;
 
 type V7 = SVector<f64, N>;
@@ -76,6 +79,45 @@ pub fn build_controller(cfg: &RunConfig, nominal_model: &Model<f64, N>) -> Resul
     built.map_err(|e| if e.parameter == "tde_cutoff_hz" { ConfigError::new("tde_cutoff_hz", e.reason) } else { gain_error("controller", e) })
 }
 
+/// The plant of `cfg`: the rigid-body link plant, wrapped in an [`AsBuiltPlant`] when the
+/// configuration has a drive train or an arm on cuffs (the ideal profile runs the link plant
+/// alone, exactly as before those existed). `q_start` is the task's start (the arm's neutral
+/// posture and the pose at which the drive's damping is computed).
+fn build_plant(cfg: &RunConfig, q_start: &V7, seeds: &crate::RunSeeds) -> Box<dyn Plant<N>> {
+    let truth = cfg.truth;
+    let true_model = if cfg.human.is_some() { truth.exo_true_model(seeds.parameter_error) } else { truth.true_model(seeds.parameter_error) };
+    let mut loads = loads_from_model(&true_model, cfg.friction, &cfg.disturbance, seeds.disturbance);
+    let link_model = if cfg.drive.is_some() {
+        // The amplifier limits the torque; the armature is the drive's motor side.
+        loads.tau_max = V7::repeat(f64::INFINITY);
+        true_model.with_armature(V7::zeros())
+    } else {
+        true_model.clone()
+    };
+    let link: Box<dyn Plant<N>> = match cfg.plant {
+        PlantKind::Rapier => Box::new(RapierPlant::new(&link_model, loads, RapierOptions { substeps: cfg.substeps, ..Default::default() })),
+        PlantKind::Analytic => {
+            // With a drive the spring torque is held over each substep (explicit coupling);
+            // semi-implicit Euler, as rapier and the drive's motor side, converges on the
+            // gear's torsional modes at the profile's 50 µs, RK4 with a held coupling does not.
+            let integrator = if cfg.drive.is_some() { Integrator::SemiImplicitEuler } else { Integrator::Rk4 };
+            Box::new(AnalyticPlant::new(link_model.clone(), loads, AnalyticOptions { substeps: cfg.substeps, integrator }))
+        }
+    };
+    if cfg.drive.is_none() && cfg.human.is_none() {
+        return link;
+    }
+    let drive = cfg.drive.map(|d| {
+        let m = crba(&link_model, &mut Workspace::new(), q_start);
+        Drive::new(d, *true_model.armature(), V7::from_fn(|i, _| m[(i, i)]), seeds.drive)
+    });
+    let human = match (cfg.human, truth.human_model()) {
+        (Some(h), Some(model)) => Some(HumanArm::new(h, model, *q_start, seeds.human)),
+        _ => None,
+    };
+    Box::new(AsBuiltPlant::new(link, drive, human))
+}
+
 fn subject_label(s: Option<Subject>) -> String {
     match s {
         Some(s) if s == Subject::A => "A".into(),
@@ -94,12 +136,8 @@ pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, Confi
     let seeds = cfg.seeds();
     let truth = cfg.truth;
     let nominal_model = truth.nominal();
-    let true_model = truth.true_model(seeds.parameter_error);
-    let loads = loads_from_model(&true_model, cfg.friction, &cfg.disturbance, seeds.disturbance);
-    let mut plant: Box<dyn Plant<N>> = match cfg.plant {
-        PlantKind::Rapier => Box::new(RapierPlant::new(&true_model, loads, RapierOptions { substeps: cfg.substeps, ..Default::default() })),
-        PlantKind::Analytic => Box::new(AnalyticPlant::new(true_model, loads, AnalyticOptions { substeps: cfg.substeps, ..Default::default() })),
-    };
+    let r0 = task.reference(0.0);
+    let mut plant = build_plant(cfg, &r0.q, &seeds);
     let mut sensor = Sensor::<N>::new(cfg.sensor, cfg.sample_period_s, seeds.sensor);
     let mut ctl = build_controller(cfg, &nominal_model)?;
 
@@ -107,6 +145,12 @@ pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, Confi
     extra.insert("nominal".into(), json!(match cfg.nominal { NominalSpec::ModelFree { scale } => format!("model-free (M_bar = {scale} diag M0(q_home))"), NominalSpec::Rnea => "RNEA".into() }));
     extra.insert("substeps".into(), json!(cfg.substeps));
     extra.insert("tde_cutoff_hz".into(), json!(cfg.tde_cutoff_hz));
+    extra.insert("profile".into(), json!(cfg.profile_name()));
+    extra.insert("drive".into(), json!(cfg.drive.is_some()));
+    extra.insert("arm_on_cuffs".into(), json!(cfg.human.is_some()));
+    extra.insert("actuation_delay_samples".into(), json!(cfg.timing.actuation_delay_samples));
+    extra.insert("jitter_s".into(), json!(cfg.timing.jitter_s));
+    extra.insert("initial_offset_rad".into(), json!(cfg.initial_offset_rad));
     extra.insert("parameter_error".into(), json!({"mass_rel": truth.error.mass_rel, "com_abs_m": truth.error.com_abs_m, "inertia_rel": truth.error.inertia_rel}));
     let metadata = RunMetadata {
         controller: cfg.controller.name().into(),
@@ -120,17 +164,21 @@ pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, Confi
     };
     let mut rec = Recording::new(metadata, &Output::<f64, N>::TERM_NAMES, steps);
 
-    let r0 = task.reference(0.0);
-    plant.reset(&r0.q, &r0.qd);
+    plant.reset(&(r0.q + V7::repeat(cfg.initial_offset_rad)), &r0.qd);
     sensor.reset();
     ctl.reset();
     let mut ws = Workspace::<f64, N>::new();
     let mut fault = None;
     let dt = cfg.sample_period_s;
+    let delay = cfg.timing.actuation_delay_samples;
+    let mut pending: VecDeque<V7> = (0..delay).map(|_| V7::zeros()).collect();
+    let mut jitter_rng = ChaCha8Rng::seed_from_u64(seeds.timing);
+    let mut jitter_prev = 0.0;
     for k in 0..steps {
         let t = k as f64 * dt;
         let (q, qd) = plant.state();
-        let meas = sensor.measure(&q, &qd);
+        let (q_enc, qd_enc) = plant.encoder_state();
+        let meas = sensor.measure(&q_enc, &qd_enc);
         let reference = task.reference(t);
         let (tau, terms) = match ctl.step(&meas, &reference, dt) {
             Ok(o) => (o.tau, o.terms()),
@@ -151,7 +199,23 @@ pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, Confi
         forward_kinematics(&nominal_model, &mut ws, &reference.q);
         let x_d = task.cartesian(t).unwrap_or(ws.tool_pose().translation.vector);
         rec.push(&Sample { t, q, qd, meas, reference, tau, tau_ex, x_d, x, terms: &terms });
-        plant.step(&tau, dt);
+        // Actuation delay: the torque computed now takes effect `delay` periods later.
+        let applied = if delay == 0 {
+            tau
+        } else {
+            pending.push_back(tau);
+            pending.pop_front().unwrap_or_else(V7::zeros)
+        };
+        // Jitter: the next sample instant is `(k+1) t_s + j_{k+1}`.
+        let period = if cfg.timing.jitter_s > 0.0 {
+            let j = jitter_rng.random_range(-cfg.timing.jitter_s..=cfg.timing.jitter_s);
+            let p = dt + j - jitter_prev;
+            jitter_prev = j;
+            p
+        } else {
+            dt
+        };
+        plant.step(&applied, period);
     }
     let metrics = Metrics::of_recording(&rec, 0.0);
     Ok(RunResult { recording: rec, metrics, fault })

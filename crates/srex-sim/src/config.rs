@@ -8,7 +8,7 @@
 //! [`RunConfig::seeds`]); no part carries a seed or a sample period of its own.
 
 use crate::error::{ConfigError, in_range, positive_upto};
-use crate::{DisturbanceConfig, Friction, SensorConfig, TruthConfig};
+use crate::{DisturbanceConfig, DriveConfig, Friction, HumanConfig, SensorConfig, TruthConfig};
 use mstfl_core::{MstflGains, PAPER_SAMPLE_PERIOD_S, PdGains, PidGains, StsmcGains};
 use nalgebra::SVector;
 use serde_json::json;
@@ -188,8 +188,90 @@ impl PlantKind {
     }
 }
 
+/// Loop timing of the real-time controller (`docs/srex-as-built.md` §1).
+///
+/// The torque computed from the sample at `t_k` takes effect `actuation_delay_samples`
+/// periods later and is held until the next one takes effect (zero-order hold; zero torque
+/// before the first). The plant's sample instants are `t_k = k t_s + j_k` with
+/// `j_k ~ U(−jitter_s, jitter_s)` drawn from the timing seed (`j_0 = 0`); the controller still
+/// steps with its nominal `t_s`, so its backward differences are not exact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    /// Actuation delay `d`, whole control periods, `0 ..= MAX_ACTUATION_DELAY_SAMPLES`.
+    /// Ideal 0; `srex` 1 (sheet §1: read, compute, write at the next tick).
+    pub actuation_delay_samples: usize,
+    /// Half-width of the uniform sample-instant jitter, s, in `[0, t_s/4]`. Ideal 0; `srex`
+    /// 10 µs (sheet §1, NOT SOURCED, range 1–50 µs).
+    pub jitter_s: f64,
+}
+
+/// Largest actuation delay a run accepts, control periods.
+pub const MAX_ACTUATION_DELAY_SAMPLES: usize = 8;
+
+impl Timing {
+    /// No delay, no jitter (the ideal plant).
+    pub fn ideal() -> Self {
+        Self { actuation_delay_samples: 0, jitter_s: 0.0 }
+    }
+
+    /// The SREx's loop (sheet §1): one period of actuation delay, ±10 µs jitter.
+    pub fn srex() -> Self {
+        Self { actuation_delay_samples: 1, jitter_s: 10e-6 }
+    }
+
+    /// Checks the fields against the control period `sample_period_s`.
+    pub fn validate(&self, sample_period_s: f64) -> Result<(), ConfigError> {
+        if self.actuation_delay_samples > MAX_ACTUATION_DELAY_SAMPLES {
+            return Err(ConfigError::new("actuation_delay_samples", format!("must be at most {MAX_ACTUATION_DELAY_SAMPLES} (got {})", self.actuation_delay_samples)));
+        }
+        in_range("jitter_s", self.jitter_s, 0.0, 0.25 * sample_period_s)
+    }
+}
+
+/// A named plant profile: which effects of the SREx as built the plant has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Profile {
+    /// Today's reproduction plant: rigid drive, fine link encoder, no delay, rigid arm,
+    /// starts on the reference ([`RunConfig::paper`]).
+    Ideal,
+    /// The SREx as built at the values of `docs/srex-as-built.md` ([`RunConfig::srex`]).
+    Srex,
+}
+
+impl Profile {
+    /// Both profiles.
+    pub const ALL: [Profile; 2] = [Profile::Ideal, Profile::Srex];
+
+    /// "ideal" or "srex".
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Ideal => "ideal",
+            Self::Srex => "srex",
+        }
+    }
+
+    /// The profile of a name (case-insensitive).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name.to_ascii_lowercase().as_str() {
+            "ideal" => Some(Self::Ideal),
+            "srex" => Some(Self::Srex),
+            _ => None,
+        }
+    }
+}
+
+/// Default start offset of the `srex` profile, rad: the plant starts at `q_d(0) + 5°` on every
+/// joint (sheet §6), so the reaching phase is exercised.
+pub const SREX_INITIAL_OFFSET_RAD: f64 = 5.0 * core::f64::consts::PI / 180.0;
+/// Physics substeps per control period of the `srex` profile: 25, i.e. 50 µs at 1.25 ms (the
+/// FPGA's period, and ≈ 0.1 rad per substep on the wrist's fastest torsional mode; sheet §7).
+pub const SREX_SUBSTEPS: usize = 25;
+/// Longest physics substep accepted with a compliant drive, s (twice the `srex` profile's
+/// 50 µs; the spring coupling is explicit, see [`crate::Drive`]).
+pub const MAX_DRIVE_SUBSTEP_S: f64 = 1e-4;
+
 /// The seeds of one run's random parts, derived from [`RunConfig::seed`] (SplitMix64 streams
-/// 1, 2, 3), so one master seed fixes the whole run.
+/// 1–6), so one master seed fixes the whole run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RunSeeds {
     /// Parameter error of the true model ([`crate::ParameterError::apply`]).
@@ -198,6 +280,12 @@ pub struct RunSeeds {
     pub disturbance: u64,
     /// Sensor noise ([`crate::Sensor::new`]).
     pub sensor: u64,
+    /// Drive train: torque-constant errors, ripple and cogging phases ([`crate::Drive::new`]).
+    pub drive: u64,
+    /// The arm's tremor phases ([`crate::HumanArm::new`]).
+    pub human: u64,
+    /// Sample-instant jitter ([`Timing`]).
+    pub timing: u64,
 }
 
 fn derive_seed(seed: u64, stream: u64) -> u64 {
@@ -236,6 +324,18 @@ pub struct RunConfig {
     pub disturbance: DisturbanceConfig<N>,
     /// Sensor model.
     pub sensor: SensorConfig,
+    /// Drive train (motor side, current loop, compliant gear, Stribeck friction, motor-side
+    /// encoder); `None` = a rigid ideal actuator (the ideal profile). With a drive, the
+    /// true model's armature is its motor side and `friction` acts on the link side only.
+    pub drive: Option<DriveConfig<N>>,
+    /// The subject's arm as its own chain on cuffs; `None` = the arm rigidly added to the
+    /// links (the ideal profile). Needs a subject in `truth.params.subject`.
+    pub human: Option<HumanConfig<N>>,
+    /// Loop timing: actuation delay and jitter.
+    pub timing: Timing,
+    /// Start offset, rad: the plant starts at `q_d(0) + initial_offset_rad` on every joint,
+    /// in `[−0.5, 0.5]`. Ideal 0, `srex` [`SREX_INITIAL_OFFSET_RAD`].
+    pub initial_offset_rad: f64,
     /// Low-pass cut-off on `ĥ`, Hz (0 = off), below the Nyquist frequency
     /// `1 / (2 sample_period_s)`; see [`mstfl_core::Config::tde_cutoff_hz`].
     pub tde_cutoff_hz: f64,
@@ -264,6 +364,10 @@ impl RunConfig {
             friction: Friction::srex_default(),
             disturbance: DisturbanceConfig::srex_default(),
             sensor: SensorConfig::default(),
+            drive: None,
+            human: None,
+            timing: Timing::ideal(),
+            initial_offset_rad: 0.0,
             tde_cutoff_hz: 0.0,
             sample_period_s: PAPER_SAMPLE_PERIOD_S,
             duration_s: None,
@@ -271,9 +375,70 @@ impl RunConfig {
         }
     }
 
+    /// The `srex` profile for `subject` and `controller` (`docs/srex-as-built.md` §7): the
+    /// plant-side fields of [`RunConfig::paper`] replaced by the sheet's — drive train
+    /// ([`DriveConfig::srex`]) with the sheet's armature, the arm on cuffs
+    /// ([`HumanConfig::srex`]), no link-side friction (it is in the drive), a motor-side
+    /// 2000-count encoder (200 000 counts per joint revolution) with backward-difference
+    /// velocity, one period of actuation delay and ±10 µs jitter, 25 substeps (50 µs), a 5°
+    /// start offset. Controller-side fields (gains, nominal, `tde_cutoff_hz`) stay as in
+    /// [`RunConfig::paper`].
+    pub fn srex(subject: Subject, controller: ControllerSpec, seed: u64) -> Self {
+        let mut cfg = Self::paper(subject, controller, seed);
+        cfg.apply_srex_plant();
+        cfg
+    }
+
+    fn apply_srex_plant(&mut self) {
+        self.truth.params.armature = DriveConfig::srex_armature();
+        self.drive = Some(DriveConfig::srex());
+        self.human = Some(HumanConfig::srex());
+        self.friction = Friction::none();
+        self.sensor = SensorConfig { counts_per_rev: 200_000, velocity: crate::VelocitySource::BackwardDifference, velocity_noise_std: 0.0, one_sample_delay: false };
+        self.timing = Timing::srex();
+        self.substeps = SREX_SUBSTEPS;
+        self.initial_offset_rad = SREX_INITIAL_OFFSET_RAD;
+    }
+
+    /// [`RunConfig::paper`] or [`RunConfig::srex`].
+    pub fn for_profile(profile: Profile, subject: Subject, controller: ControllerSpec, seed: u64) -> Self {
+        match profile {
+            Profile::Ideal => Self::paper(subject, controller, seed),
+            Profile::Srex => Self::srex(subject, controller, seed),
+        }
+    }
+
+    /// "ideal" or "srex" when every plant-side field (truth parameters except the subject,
+    /// parameter error, plant substeps, friction, disturbance, sensor, drive, arm, timing,
+    /// offset, sample period) equals that profile's, else "custom". The physics engine
+    /// (rapier or analytic) does not change the profile.
+    pub fn profile_name(&self) -> &'static str {
+        let plant_side = |c: &RunConfig| {
+            (c.truth, c.substeps, c.friction, c.disturbance, c.sensor, c.drive, c.human, c.timing, c.initial_offset_rad, c.sample_period_s)
+        };
+        for p in Profile::ALL {
+            let mut reference = Self::paper(Subject::A, self.controller, self.seed);
+            if p == Profile::Srex {
+                reference.apply_srex_plant();
+            }
+            reference.truth.params.subject = self.truth.params.subject;
+            if plant_side(&reference) == plant_side(self) {
+                return p.name();
+            }
+        }
+        "custom"
+    }
+
     /// The seeds of the run's random parts.
     pub fn seeds(&self) -> RunSeeds {
-        RunSeeds { parameter_error: derive_seed(self.seed, 1), disturbance: derive_seed(self.seed, 2), sensor: derive_seed(self.seed, 3) }
+        RunSeeds {
+            parameter_error: derive_seed(self.seed, 1),
+            disturbance: derive_seed(self.seed, 2),
+            sensor: derive_seed(self.seed, 3),
+            drive: derive_seed(self.seed, 4),
+            human: derive_seed(self.seed, 5),
+            timing: derive_seed(self.seed, 6),
+        }
     }
 
     /// Number of samples a run of `duration_s` records: `round(duration_s / sample_period_s)`.
@@ -307,6 +472,21 @@ impl RunConfig {
         self.disturbance.validate().map_err(|e| e.within("disturbance"))?;
         self.sensor.validate().map_err(|e| e.within("sensor"))?;
         positive_upto("sample_period_s", self.sample_period_s, MAX_SAMPLE_PERIOD_S)?;
+        if let Some(d) = &self.drive {
+            d.validate().map_err(|e| e.within("drive"))?;
+            let h = self.sample_period_s / self.substeps as f64;
+            if h > MAX_DRIVE_SUBSTEP_S {
+                return Err(ConfigError::new("substeps", format!("a compliant drive needs a physics substep of at most {MAX_DRIVE_SUBSTEP_S} s (sample_period_s / substeps = {h} s)")));
+            }
+        }
+        if let Some(h) = &self.human {
+            if self.truth.params.subject.is_none() {
+                return Err(ConfigError::new("human", "the arm on cuffs needs a subject (truth.params.subject is None)"));
+            }
+            h.validate().map_err(|e| e.within("human"))?;
+        }
+        self.timing.validate(self.sample_period_s).map_err(|e| e.within("timing"))?;
+        in_range("initial_offset_rad", self.initial_offset_rad, -0.5, 0.5)?;
         let nyquist = 0.5 / self.sample_period_s;
         if !(self.tde_cutoff_hz.is_finite() && self.tde_cutoff_hz >= 0.0 && self.tde_cutoff_hz < nyquist) {
             return Err(ConfigError::new("tde_cutoff_hz", format!("must be finite, >= 0 (0 = off) and below the Nyquist frequency {nyquist} Hz (got {})", self.tde_cutoff_hz)));

@@ -9,7 +9,8 @@
 //! |---|---|
 //! | configuration | [`RunConfig`] (validated by [`RunConfig::validate`], errors [`ConfigError`] name the field), [`ControllerSpec`], [`NominalSpec`], [`PlantKind`], [`RunSeeds`] |
 //! | closed loop | [`run`], [`run_many`], [`RunResult`], [`build_controller`] |
-//! | plants | [`Plant`], [`RapierPlant`] (rapier3d-f64 multibody), [`AnalyticPlant`] (ABA + RK4/Euler) |
+//! | plants | [`Plant`], [`RapierPlant`] (rapier3d-f64 multibody), [`AnalyticPlant`] (ABA + RK4/Euler), [`AsBuiltPlant`] (either, with the drive train and the arm on cuffs) |
+//! | the SREx as built | [`Profile`] (`ideal`, `srex`), [`DriveConfig`], [`Drive`], [`HumanConfig`], [`HumanArm`], [`Timing`] (values: `docs/srex-as-built.md`) |
 //! | true model | [`ParameterError`], [`true_model`], [`TruthConfig`] |
 //! | joint loads | [`Friction`], [`DisturbanceConfig`], [`Disturbance`], [`JointLoads`] |
 //! | sensors | [`SensorConfig`], [`Sensor`] (yields the core's [`mstfl_core::Measurement`]) |
@@ -21,9 +22,12 @@
 #![deny(missing_docs)]
 
 mod analytic_plant;
+mod as_built;
 mod closed_loop;
 mod config;
+mod drive;
 mod error;
+mod human;
 mod loads;
 mod metrics;
 mod plant;
@@ -34,10 +38,13 @@ mod task;
 mod truth;
 
 pub use analytic_plant::{AnalyticOptions, AnalyticPlant, Integrator};
+pub use as_built::AsBuiltPlant;
+pub use drive::{Drive, DriveConfig, DriveSignals, Stiffness, StribeckFriction};
+pub use human::{HumanArm, HumanConfig, Spasticity, Tremor};
 pub use closed_loop::{RunResult, build_controller, run, run_many};
 pub use config::{
     BASELINE_PD_OMEGA, BASELINE_PID, ControllerSpec, DEFAULT_M_BAR_SCALE, MAX_RECORDED_STEPS, MAX_SAMPLE_PERIOD_S, MAX_SUBSTEPS, N, NominalSpec, PlantKind,
-    RunConfig, RunSeeds,
+    RunConfig, RunSeeds, MAX_ACTUATION_DELAY_SAMPLES, MAX_DRIVE_SUBSTEP_S, Profile, SREX_INITIAL_OFFSET_RAD, SREX_SUBSTEPS, Timing,
 };
 pub use error::ConfigError;
 pub use loads::{AppliedTorques, Disturbance, DisturbanceConfig, Friction, JointLoads};

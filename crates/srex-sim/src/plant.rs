@@ -15,6 +15,12 @@ pub trait Plant<const N: usize> {
     /// True joint state `(q, q̇)` (no sensor model).
     fn state(&self) -> (SVector<f64, N>, SVector<f64, N>);
 
+    /// What the joint encoders see `(q, q̇)`: the link for a rigid drive (the default), the
+    /// motor shaft over the gear ratio for a two-mass joint ([`crate::AsBuiltPlant`]).
+    fn encoder_state(&self) -> (SVector<f64, N>, SVector<f64, N>) {
+        self.state()
+    }
+
     /// Physics substeps per [`Plant::step`] (`>= 1`).
     fn substeps(&self) -> usize;
 

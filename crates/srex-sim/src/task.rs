@@ -108,6 +108,22 @@ impl TriangleTaskConfig<7> {
     pub fn srex_default() -> Self {
         Self::new(srex_model::srex_home(), -Vector3::y(), Vector3::z())
     }
+
+    /// Largest task speed factor [`TriangleTaskConfig::srex_at_speed`] accepts.
+    pub const MAX_SPEED: usize = 10;
+
+    /// The SREx default at `speed` × the paper's pace: a lap of `15 s / speed`, repeated
+    /// `speed` times, so every speed lasts 15 s (sheet §6: 1×, 2×, 3×). `speed` in
+    /// `1 ..= MAX_SPEED`; the error names the field `speed`.
+    pub fn srex_at_speed(speed: usize) -> Result<Self, crate::ConfigError> {
+        if !(1..=Self::MAX_SPEED).contains(&speed) {
+            return Err(crate::ConfigError::new("speed", format!("must be in 1 ..= {} (got {speed})", Self::MAX_SPEED)));
+        }
+        let mut c = Self::srex_default();
+        c.lap_s /= speed as f64;
+        c.laps = speed;
+        Ok(c)
+    }
 }
 
 /// The triangle task mapped to joint space, precomputed on a fine grid.

@@ -135,6 +135,20 @@ impl TruthConfig {
         srex(&SrexParams { subject: None, ..self.params })
     }
 
+    /// The true exoskeleton alone (its parameter error drawn from `seed`, no arm): the link
+    /// side of a plant whose arm is its own chain ([`crate::HumanArm`]).
+    pub fn exo_true_model(&self, seed: u64) -> Model<f64, 7> {
+        self.error.apply(&self.nominal(), seed)
+    }
+
+    /// The subject's arm as a chain with the exoskeleton's joints: Winter's segments
+    /// ([`Subject::link_inertials`]) on massless links, no armature (`None` without a subject).
+    pub fn human_model(&self) -> Option<Model<f64, 7>> {
+        let s = self.params.subject?;
+        let human = s.link_inertials(&self.params);
+        Some(self.nominal().map_inertials(|i, _| human[i]).with_armature(SVector::zeros()))
+    }
+
     /// The true plant model, its parameter error drawn from `seed`.
     pub fn true_model(&self, seed: u64) -> Model<f64, 7> {
         let human = self.params.subject.map_or([Inertial::zero(); 7], |s| s.link_inertials(&self.params));
