@@ -16,7 +16,16 @@
 //! M_h(q_h) q̈_h + C_h q̇_h + G_h = −τ_cuff + τ_pass + τ_tremor + τ_spastic
 //! ```
 //!
-//! integrated by semi-implicit Euler with [`srex_model::aba`] at every physics substep.
+//! integrated at every physics substep `h` by a **linearly implicit** Euler step on the
+//! springs and dampers (the arm's massless proximal links make `M_h` singular where joint
+//! axes align, e.g. shoulder joints 1 and 3 at `q₂ = 0`; an explicit step would then blow up):
+//!
+//! ```text
+//! (M_h + h (C_c + C_p) + h² (K_c + K_p)) Δq̇_h = h (τ − C_h q̇_h − G_h)      (τ: the right-hand side above at the step's start)
+//! q̇_h ← q̇_h + Δq̇_h,   q_h ← q_h + h q̇_h
+//! ```
+//!
+//! which is positive definite whenever `K_c > 0`.
 //!
 //! Tremor (§5.3): `τ_i = A_i (1 + m sin(2π f_m t + ψ)) sin(2π f t + φ_i)`, phases from the
 //! seed. Spastic catch (§5.4) on one joint: stretch velocity `s = max(0, σ q̇_h(t − d) − ω_th)`
@@ -27,7 +36,7 @@ use crate::error::{ConfigError, each_in_range, in_range, positive_upto};
 use nalgebra::SVector;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use srex_model::{Model, Workspace, aba, crba, gravity};
+use srex_model::{Model, Workspace, crba, gravity, nonlinear_effects};
 use std::collections::VecDeque;
 
 /// Physiological or pathological tremor at the arm's joints (sheet §5.3).
@@ -253,10 +262,17 @@ impl<const N: usize> HumanArm<N> {
             invol[j] += -sp.stretch_sign * sp.torque_max * self.activation;
         }
         tau += invol;
-        let qdd = aba(&self.model, &mut self.ws, &self.q, &self.qd, &tau);
-        if qdd.iter().all(|x| x.is_finite()) {
-            self.qd += qdd * h;
-            self.q += self.qd * h;
+        let bias = nonlinear_effects(&self.model, &mut self.ws, &self.q, &self.qd);
+        let mut a = crba(&self.model, &mut self.ws, &self.q);
+        for i in 0..N {
+            a[(i, i)] += h * (self.cuff_damping[i] + self.cfg.passive_damping[i]) + h * h * (self.cfg.cuff_stiffness[i] + self.cfg.passive_stiffness[i]);
+        }
+        if let Some(chol) = a.cholesky() {
+            let dv = chol.solve(&((tau - bias) * h));
+            if dv.iter().all(|x| x.is_finite()) {
+                self.qd += dv;
+                self.q += self.qd * h;
+            }
         }
         self.last_cuff = cuff;
         self.last_involuntary = invol;
