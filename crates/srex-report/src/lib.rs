@@ -7,12 +7,14 @@
 //! |---|---|
 //! | logs | [`write_mcap`], [`write_mcap_file`], [`read_mcap`], [`write_csv`], [`write_csv_file`], [`TOPICS`] |
 //! | figures | [`plots`]: [`plots::run_figures`] with the names [`RUN_FIGURES`] (shared with Python's `mstfl.plot`), [`plots::scatter_plot`], [`plots::time_plot`] |
+//! | the SREx as built | [`as_built`]: the `srex` profile's tuning sweep, main table (both subjects, three speeds) and report |
 //! | reproduction | [`reproduce`]: the paper's Table 2 with the STSMC sweep and the TDE noise study, its Markdown table and files (used by `mstfl reproduce` and Python's `mstfl.reproduce`) |
 //!
 //! Signal names are the simulator's ([`srex_sim::JOINT_SIGNALS`], the core's
 //! [`mstfl_core::Output::TERM_NAMES`]) in every format.
 #![deny(missing_docs)]
 
+pub mod as_built;
 mod log;
 pub mod plots;
 pub mod reproduce;

@@ -160,6 +160,55 @@ impl NominalSpec {
 /// the `tde_condition` test and `mstfl check-gains`); 1.0 is the default.
 pub const DEFAULT_M_BAR_SCALE: f64 = 1.0;
 
+/// The controller side of a run: gains, nominal model and the `ĥ` low-pass — what a
+/// controller sweep varies and a tuned baseline fixes (the plant side stays the profile's).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerSetup {
+    /// Controller and gains.
+    pub controller: ControllerSpec,
+    /// Nominal model.
+    pub nominal: NominalSpec,
+    /// Low-pass cut-off on `ĥ`, Hz (0 = off).
+    pub tde_cutoff_hz: f64,
+}
+
+impl ControllerSetup {
+    /// `controller` with [`NominalSpec::paper`] and no `ĥ` filter (the paper's setting).
+    pub fn paper(controller: ControllerSpec) -> Self {
+        Self { controller, nominal: NominalSpec::paper(&controller), tde_cutoff_hz: 0.0 }
+    }
+
+    /// The setup of `cfg`.
+    pub fn of(cfg: &RunConfig) -> Self {
+        Self { controller: cfg.controller, nominal: cfg.nominal, tde_cutoff_hz: cfg.tde_cutoff_hz }
+    }
+
+    /// `cfg` with this controller side.
+    pub fn apply(&self, mut cfg: RunConfig) -> RunConfig {
+        cfg.controller = self.controller;
+        cfg.nominal = self.nominal;
+        cfg.tde_cutoff_hz = self.tde_cutoff_hz;
+        cfg
+    }
+
+    /// A short label, e.g. `"TDC ω=20 model-free×0.2 LP100Hz"`.
+    pub fn label(&self) -> String {
+        let g = self.controller.gains_json();
+        let f = |k: &str| g.get(k).map_or(String::new(), |v| v.to_string());
+        let gains = match self.controller {
+            ControllerSpec::Mstfltdc(_) | ControllerSpec::Stsmc(_) => format!("ρ={} λ₁={} λ₂={}", f("rho"), f("lambda1"), f("lambda2")),
+            ControllerSpec::Tdc(_) | ControllerSpec::Ctc(_) => format!("Kp={} Kd={}", f("kp"), f("kd")),
+            ControllerSpec::Pid(_) => format!("Kp={} Ki={} Kd={}", f("kp"), f("ki"), f("kd")),
+        };
+        let nominal = match self.nominal {
+            NominalSpec::ModelFree { scale } => format!("M̄×{scale}"),
+            NominalSpec::Rnea => "RNEA".into(),
+        };
+        let lp = if self.tde_cutoff_hz > 0.0 { format!(" LP{}Hz", self.tde_cutoff_hz) } else { String::new() };
+        format!("{} {gains} {nominal}{lp}", self.controller.name())
+    }
+}
+
 /// Which physics.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PlantKind {

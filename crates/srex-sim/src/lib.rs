@@ -32,6 +32,7 @@ mod loads;
 mod metrics;
 mod plant;
 mod rapier_plant;
+mod recommend;
 mod recording;
 mod sensor;
 mod task;
@@ -43,7 +44,7 @@ pub use drive::{Drive, DriveConfig, DriveSignals, Stiffness, StribeckFriction};
 pub use human::{HumanArm, HumanConfig, Spasticity, Tremor};
 pub use closed_loop::{RunResult, build_controller, run, run_many};
 pub use config::{
-    BASELINE_PD_OMEGA, BASELINE_PID, ControllerSpec, DEFAULT_M_BAR_SCALE, MAX_RECORDED_STEPS, MAX_SAMPLE_PERIOD_S, MAX_SUBSTEPS, N, NominalSpec, PlantKind,
+    BASELINE_PD_OMEGA, BASELINE_PID, ControllerSetup, ControllerSpec, DEFAULT_M_BAR_SCALE, MAX_RECORDED_STEPS, MAX_SAMPLE_PERIOD_S, MAX_SUBSTEPS, N, NominalSpec, PlantKind,
     RunConfig, RunSeeds, MAX_ACTUATION_DELAY_SAMPLES, MAX_DRIVE_SUBSTEP_S, Profile, SREX_INITIAL_OFFSET_RAD, SREX_SUBSTEPS, Timing,
 };
 pub use error::ConfigError;
@@ -52,6 +53,7 @@ pub use metrics::{CHATTER_CUTOFF_HZ, Metrics, butterworth2, chattering_index, lo
 pub use mstfl_core::{Measurement, Output, PAPER_SAMPLE_PERIOD_S};
 pub use plant::Plant;
 pub use rapier_plant::{RapierOptions, RapierPlant};
+pub use recommend::{recommended_setup, tde_mu_range};
 pub use recording::{CARTESIAN_SIGNALS, JOINT_SIGNALS, Recording, RunMetadata, Sample};
 pub use sensor::{Sensor, SensorConfig, VelocitySource};
 pub use task::{JointSineTask, MinJerk, Reference, Trajectory, TriangleTask, TriangleTaskConfig};

@@ -1,0 +1,509 @@
+//! The reproduction on the `srex` profile (the SREx as built, `docs/srex-as-built.md`): the
+//! baselines tuned by one documented sweep, the main table (every controller, both subjects,
+//! three speeds) beside the paper's numbers, and the robustness studies (actuation delay,
+//! encoder resolution).
+//!
+//! # Tuning (stated before the sweep was run)
+//!
+//! Every family of [`tuning_grid`] is run on the `srex` profile, subject A, 1× speed, seed 1,
+//! on the analytic plant (cross-checked against rapier in srex-sim's tests), for one lap. A
+//! point is **admissible** when the run has no fault and finite metrics and, on **every**
+//! joint `i`,
+//!
+//! - torque budget: RMS torque `≤` [`TORQUE_BUDGET`] `· τ_max,i` and the fraction of samples
+//!   at the torque limit `≤` [`SATURATION_BUDGET`];
+//! - chattering budget: RMS of the high-passed torque (the torque minus its 15 Hz zero-phase
+//!   low-pass, srex-sim's chattering filter) `≤` [`CHATTER_BUDGET`] `· τ_max,i`.
+//!
+//! The **tuned** point of a family is its admissible point with the smallest joint RMS error
+//! over the whole run. MSTFLTDC keeps Table 1's gains in every point: only its controller
+//! configuration (M̄ scale, `ĥ` low-pass) is swept, beside the library's recommended
+//! configuration. The per-joint chattering used for the Pareto comparison is
+//! `max_i HP-RMS(τ_i) / τ_max,i`.
+
+use srex_model::Subject;
+use srex_sim::{
+    CHATTER_CUTOFF_HZ, ConfigError, ControllerSetup, ControllerSpec, Metrics, NominalSpec, PlantKind, Profile, RunConfig, RunResult, TruthConfig, lowpass_zero_phase, run_many,
+};
+use mstfl_core::{MstflGains, PdGains, PidGains, StsmcGains};
+use nalgebra::SVector;
+use serde::Serialize;
+
+type V7 = SVector<f64, 7>;
+
+/// Largest admissible RMS torque per joint, as a fraction of `τ_max,i`.
+pub const TORQUE_BUDGET: f64 = 0.5;
+/// Largest admissible fraction of samples at the torque limit (any joint).
+pub const SATURATION_BUDGET: f64 = 0.01;
+/// Largest admissible high-pass torque RMS per joint, as a fraction of `τ_max,i`.
+pub const CHATTER_BUDGET: f64 = 0.05;
+/// Task speeds of the main table (× the paper's 15 s lap).
+pub const SPEEDS: [usize; 3] = [1, 2, 3];
+
+/// Per-joint torque figures of a run that the budgets need.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TorqueFigures {
+    /// RMS torque per joint, N·m.
+    pub rms_nm: [f64; 7],
+    /// High-pass torque RMS per joint, N·m.
+    pub chatter_nm: [f64; 7],
+    /// `max_i chatter_nm[i] / τ_max,i`.
+    pub chatter_max_rel: f64,
+    /// Fraction of samples with any joint at its torque limit.
+    pub saturation_fraction: f64,
+}
+
+/// The controllers' torque limits `τ_max` (the nominal model's), N·m.
+pub fn tau_max() -> V7 {
+    let m = TruthConfig::with_subject(Subject::A).nominal();
+    V7::from_fn(|i, _| m.limits()[i].tau_max)
+}
+
+/// The figures of `r` (commanded torque, limits [`tau_max`]).
+pub fn torque_figures(r: &RunResult) -> TorqueFigures {
+    let rec = &r.recording;
+    let lim = tau_max();
+    let n = rec.tau.len().max(1) as f64;
+    let fs = if rec.t.len() > 1 { (rec.t.len() - 1) as f64 / (rec.t[rec.t.len() - 1] - rec.t[0]) } else { 1.0 };
+    let mut rms = [0.0; 7];
+    let mut chat = [0.0; 7];
+    for i in 0..7 {
+        let x: Vec<f64> = rec.tau.iter().map(|t| t[i]).collect();
+        rms[i] = (x.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
+        let lp = lowpass_zero_phase(&x, CHATTER_CUTOFF_HZ, fs);
+        chat[i] = (x.iter().zip(&lp).map(|(a, b)| (a - b) * (a - b)).sum::<f64>() / n).sqrt();
+    }
+    let sat = rec.tau.iter().filter(|t| (0..7).any(|i| t[i].abs() >= lim[i] * (1.0 - 1e-9))).count() as f64 / n;
+    TorqueFigures { rms_nm: rms, chatter_nm: chat, chatter_max_rel: (0..7).map(|i| chat[i] / lim[i]).fold(0.0, f64::max), saturation_fraction: sat }
+}
+
+/// Whether a run meets the budgets of the module docs.
+pub fn admissible(r: &RunResult, f: &TorqueFigures) -> bool {
+    let lim = tau_max();
+    r.stable() && f.saturation_fraction <= SATURATION_BUDGET && (0..7).all(|i| f.rms_nm[i] <= TORQUE_BUDGET * lim[i] && f.chatter_nm[i] <= CHATTER_BUDGET * lim[i])
+}
+
+fn pd(omega: f64) -> PdGains<f64, 7> {
+    PdGains::critically_damped(omega).unwrap_or_else(|_| ControllerSpec::baseline_pd())
+}
+
+/// The sweep of every family: `(family, setup)`.
+///
+/// | family | grid |
+/// |---|---|
+/// | MSTFLTDC | Table 1 gains; M̄ scale {0.05, 0.1, 0.2, 0.3, 0.5, 1.0} × ĥ low-pass {0, 30, 100, 200} Hz |
+/// | MSTFLTDC tuned gains | ρ {3.2, 10, 20} × λ₁ {10, 40} × λ₂ {2, 100, 1000} (Table 1's δ, α, p) × M̄ scale {0.1, 0.2}, ĥ low-pass 100 Hz |
+/// | STSMC model-free | ρ {3.2, 10, 20} × λ₁ {10, 40, 150} × λ₂ {2, 100, 1000} × M̄ scale {0.1, 0.2, 0.3} |
+/// | STSMC RNEA | ρ {3.2, 10, 20} × λ₁ {10, 40, 150} × λ₂ {2, 100, 1000} (RNEA nominal, the literature's STSMC) |
+/// | TDC | ω {10, 20, 40} rad/s × M̄ scale {0.05, 0.1, 0.2, 0.3, 0.5} × ĥ low-pass {0, 100} Hz |
+/// | CTC | ω {10, 20, 40, 60, 80} rad/s (RNEA) |
+/// | PID | {0.5, 1, 2, 4} × (200, 100, 10) (RNEA gravity) |
+pub fn tuning_grid() -> Vec<(&'static str, ControllerSetup)> {
+    let mut g = Vec::new();
+    let paper = MstflGains::<f64, 7>::paper();
+    for scale in [0.05, 0.1, 0.2, 0.3, 0.5, 1.0] {
+        for fc in [0.0, 30.0, 100.0, 200.0] {
+            g.push(("MSTFLTDC", ControllerSetup { controller: ControllerSpec::Mstfltdc(paper), nominal: NominalSpec::ModelFree { scale }, tde_cutoff_hz: fc }));
+        }
+    }
+    // MSTFLTDC with its gains tuned like the baselines' (Table 1's δ, α, p kept).
+    for rho in [3.2, 10.0, 20.0] {
+        for l1 in [10.0, 40.0] {
+            for l2 in [2.0, 100.0, 1000.0] {
+                let Ok(gains) = MstflGains::uniform(rho, l1, l2, paper.delta()[0], paper.alpha()[0], paper.p()[0]) else { continue };
+                for scale in [0.1, 0.2] {
+                    g.push(("MSTFLTDC tuned gains", ControllerSetup { controller: ControllerSpec::Mstfltdc(gains), nominal: NominalSpec::ModelFree { scale }, tde_cutoff_hz: 100.0 }));
+                }
+            }
+        }
+    }
+    for rho in [3.2, 10.0, 20.0] {
+        for l1 in [10.0, 40.0, 150.0] {
+            for l2 in [2.0, 100.0, 1000.0] {
+                let Ok(gains) = StsmcGains::uniform(rho, l1, l2) else { continue };
+                let c = ControllerSpec::Stsmc(gains);
+                for scale in [0.1, 0.2, 0.3] {
+                    g.push(("STSMC model-free", ControllerSetup { controller: c, nominal: NominalSpec::ModelFree { scale }, tde_cutoff_hz: 0.0 }));
+                }
+                g.push(("STSMC RNEA", ControllerSetup { controller: c, nominal: NominalSpec::Rnea, tde_cutoff_hz: 0.0 }));
+            }
+        }
+    }
+    for omega in [10.0, 20.0, 40.0] {
+        for scale in [0.05, 0.1, 0.2, 0.3, 0.5] {
+            for fc in [0.0, 100.0] {
+                g.push(("TDC", ControllerSetup { controller: ControllerSpec::Tdc(pd(omega)), nominal: NominalSpec::ModelFree { scale }, tde_cutoff_hz: fc }));
+            }
+        }
+    }
+    for omega in [10.0, 20.0, 40.0, 60.0, 80.0] {
+        g.push(("CTC", ControllerSetup { controller: ControllerSpec::Ctc(pd(omega)), nominal: NominalSpec::Rnea, tde_cutoff_hz: 0.0 }));
+    }
+    let (kp, ki, kd) = srex_sim::BASELINE_PID;
+    for k in [0.5, 1.0, 2.0, 4.0] {
+        if let Ok(p) = PidGains::new(V7::repeat(kp * k), V7::repeat(ki * k), V7::repeat(kd * k)) {
+            g.push(("PID", ControllerSetup { controller: ControllerSpec::Pid(p), nominal: NominalSpec::Rnea, tde_cutoff_hz: 0.0 }));
+        }
+    }
+    g
+}
+
+/// Families of [`tuning_grid`], in table order.
+pub const FAMILIES: [&str; 7] = ["MSTFLTDC", "MSTFLTDC tuned gains", "STSMC model-free", "STSMC RNEA", "TDC", "CTC", "PID"];
+
+/// One sweep point.
+#[derive(Clone, Debug, Serialize)]
+pub struct SweepPoint {
+    /// Family of [`FAMILIES`].
+    pub family: String,
+    /// [`ControllerSetup::label`].
+    pub setup: String,
+    /// The run's metrics.
+    #[serde(flatten)]
+    pub metrics: Metrics,
+    /// Per-joint torque figures.
+    pub torque: TorqueFigures,
+    /// No fault, finite metrics.
+    pub stable: bool,
+    /// Within the budgets.
+    pub admissible: bool,
+    #[serde(skip)]
+    setup_value: Option<ControllerSetup>,
+}
+
+impl SweepPoint {
+    /// The swept setup.
+    pub fn controller_setup(&self) -> Option<ControllerSetup> {
+        self.setup_value
+    }
+}
+
+/// Options of [`reproduce_srex`].
+#[derive(Clone, Debug)]
+pub struct SrexOptions {
+    /// Run length, s; `None` = the task's 15 s.
+    pub duration_s: Option<f64>,
+    /// Master seed.
+    pub seed: u64,
+    /// Physics of the main table (rapier, as the ideal table).
+    pub plant: PlantKind,
+    /// Physics of the sweeps (analytic: 5× faster, cross-checked).
+    pub sweep_plant: PlantKind,
+    /// Worker threads.
+    pub threads: usize,
+    /// Subjects of the main table.
+    pub subjects: Vec<(String, Subject)>,
+    /// Speeds of the main table.
+    pub speeds: Vec<usize>,
+}
+
+impl Default for SrexOptions {
+    fn default() -> Self {
+        Self {
+            duration_s: None,
+            seed: 1,
+            plant: PlantKind::Rapier,
+            sweep_plant: PlantKind::Analytic,
+            threads: std::thread::available_parallelism().map_or(2, |n| n.get()),
+            subjects: vec![("A".into(), Subject::A), ("B".into(), Subject::B)],
+            speeds: SPEEDS.to_vec(),
+        }
+    }
+}
+
+fn base(subject: Subject, setup: &ControllerSetup, plant: PlantKind, opts: &SrexOptions) -> RunConfig {
+    let mut c = setup.apply(RunConfig::srex(subject, setup.controller, opts.seed));
+    c.plant = plant;
+    c.duration_s = opts.duration_s;
+    c
+}
+
+/// Runs the tuning sweep, with `recommended` added as family [`RECOMMENDED_FAMILY`];
+/// returns every point.
+pub fn tune(opts: &SrexOptions, recommended: ControllerSetup, progress: &(dyn Fn(&str) + Sync)) -> Result<Vec<SweepPoint>, ConfigError> {
+    let mut grid = tuning_grid();
+    grid.push((RECOMMENDED_FAMILY, recommended));
+    let task = crate::reproduce::task_at_speed(1)?;
+    let jobs: Vec<RunConfig> = grid.iter().map(|(_, s)| base(Subject::A, s, opts.sweep_plant, opts)).collect();
+    let mut out = Vec::with_capacity(grid.len());
+    for ((family, setup), r) in grid.iter().zip(run_many(&jobs, &task, opts.threads, &|i, _| progress(grid[i].0))) {
+        let r = r?;
+        let f = torque_figures(&r);
+        out.push(SweepPoint { family: (*family).into(), setup: setup.label(), metrics: r.metrics, torque: f, stable: r.stable(), admissible: admissible(&r, &f), setup_value: Some(*setup) });
+    }
+    Ok(out)
+}
+
+/// The tuned point of `family`: its admissible point with the smallest RMS error.
+pub fn tuned<'a>(points: &'a [SweepPoint], family: &str) -> Option<&'a SweepPoint> {
+    points.iter().filter(|p| p.family == family && p.admissible).min_by(|a, b| a.metrics.rms_error_rad.total_cmp(&b.metrics.rms_error_rad))
+}
+
+/// Baseline points (every family but MSTFLTDC's) that dominate `reference` on (RMS error, per-joint chattering):
+/// both `≤` and one `<`.
+pub fn dominating<'a>(points: &'a [SweepPoint], reference: &SweepPoint) -> Vec<&'a SweepPoint> {
+    let (e, c) = (reference.metrics.rms_error_rad, reference.torque.chatter_max_rel);
+    points
+        .iter()
+        .filter(|p| !p.family.starts_with("MSTFLTDC") && p.stable)
+        .filter(|p| p.metrics.rms_error_rad <= e && p.torque.chatter_max_rel <= c && (p.metrics.rms_error_rad < e || p.torque.chatter_max_rel < c))
+        .collect()
+}
+
+/// One row of the `srex` main table.
+#[derive(Clone, Debug, Serialize)]
+pub struct SrexRow {
+    /// Subject label.
+    pub subject: String,
+    /// Speed factor.
+    pub speed: usize,
+    /// Row label, e.g. "MSTFLTDC (Table 1, recommended configuration)".
+    pub label: String,
+    /// Controller name.
+    pub controller: String,
+    /// [`ControllerSetup::label`].
+    pub setup: String,
+    /// The run's metrics.
+    #[serde(flatten)]
+    pub metrics: Metrics,
+    /// Per-joint torque figures.
+    pub torque: TorqueFigures,
+    /// No fault, finite metrics.
+    pub stable: bool,
+    /// `"srex"`.
+    pub profile: String,
+    /// Master seed.
+    pub seed: u64,
+}
+
+/// What [`reproduce_srex`] returns.
+#[derive(Debug)]
+pub struct SrexReproduction {
+    /// The tuning sweep.
+    pub sweep: Vec<SweepPoint>,
+    /// The main table.
+    pub rows: Vec<SrexRow>,
+    /// The runs of subject A at 1× of the main table, for figures and logs: `(row index, run)`.
+    pub runs: Vec<(usize, RunResult)>,
+}
+
+/// The rows of the main table: `(label, setup)`: MSTFLTDC with Table 1 gains in the paper's
+/// configuration and in `recommended`, STSMC with Table 1 gains, and every tuned family.
+pub fn table_setups(sweep: &[SweepPoint], recommended: ControllerSetup) -> Vec<(String, ControllerSetup)> {
+    let mut v = vec![
+        ("MSTFLTDC (Table 1, paper's configuration)".to_string(), ControllerSetup::paper(ControllerSpec::mstfltdc_paper())),
+        ("MSTFLTDC (Table 1, recommended configuration)".to_string(), recommended),
+        ("STSMC (Table 1)".to_string(), ControllerSetup::paper(ControllerSpec::stsmc_paper())),
+    ];
+    for fam in FAMILIES.iter().skip(1) {
+        // (the MSTFLTDC family with Table 1 gains is represented by `recommended`)
+        if let Some(p) = tuned(sweep, fam).and_then(|p| p.controller_setup()) {
+            v.push((format!("{fam} (tuned)"), p));
+        }
+    }
+    v
+}
+
+/// The whole `srex` reproduction: sweep, then the main table with `recommended` as MSTFLTDC's
+/// configuration.
+pub fn reproduce_srex(opts: &SrexOptions, recommended: ControllerSetup, progress: &(dyn Fn(&str) + Sync)) -> Result<SrexReproduction, ConfigError> {
+    let sweep = tune(opts, recommended, progress)?;
+    let setups = table_setups(&sweep, recommended);
+    let mut jobs = Vec::new();
+    let mut labels = Vec::new();
+    let mut tasks = Vec::new();
+    for &speed in &opts.speeds {
+        tasks.push((speed, crate::reproduce::task_at_speed(speed)?));
+    }
+    let mut rows = Vec::new();
+    let mut runs = Vec::new();
+    for (speed, task) in &tasks {
+        jobs.clear();
+        labels.clear();
+        for (name, subject) in &opts.subjects {
+            for (label, setup) in &setups {
+                jobs.push(base(*subject, setup, opts.plant, opts));
+                labels.push((name.clone(), label.clone(), *setup));
+            }
+        }
+        for ((name, label, setup), r) in labels.iter().zip(run_many(&jobs, task, opts.threads, &|i, _| progress(jobs[i].controller.name()))) {
+            let r = r?;
+            let f = torque_figures(&r);
+            rows.push(SrexRow {
+                subject: name.clone(),
+                speed: *speed,
+                label: label.clone(),
+                controller: setup.controller.name().into(),
+                setup: setup.label(),
+                metrics: r.metrics,
+                torque: f,
+                stable: r.stable(),
+                profile: Profile::Srex.name().into(),
+                seed: opts.seed,
+            });
+            if *speed == 1 && name == "A" {
+                runs.push((rows.len() - 1, r));
+            }
+        }
+    }
+    Ok(SrexReproduction { sweep, rows, runs })
+}
+
+/// The paper's experimental MSTFLTDC error per subject (Table 2), rad.
+fn paper_error(subject: &str) -> Option<f64> {
+    crate::reproduce::PAPER_TABLE_2.iter().find(|r| r.0 == subject).map(|r| r.1)
+}
+
+/// The Markdown report of the `srex` reproduction: the main table per speed, the ratio to
+/// the paper's experiment, the tuned baselines, the Pareto check and the targets.
+pub fn srex_table(rep: &SrexReproduction, recommended: &ControllerSetup, elapsed_s: f64, opts: &SrexOptions) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(s, "## The SREx as built (`srex` profile, {} plant, seed {})\n", opts.plant.name(), opts.seed);
+    let _ = writeln!(s, "Plant values: docs/srex-as-built.md. MSTFLTDC's recommended configuration: {}.\n", recommended.label());
+    let _ = writeln!(s, "| subject | speed | controller | ‖e‖_RMS (rad) | max \\|e\\| (rad) | ‖τ‖_RMS (N·m) | chattering (max_i HP-RMS/τ_max) | saturated | stable |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for r in &rep.rows {
+        let _ = writeln!(
+            s,
+            "| {} | {}× | {} | {:.5} | {:.4} | {:.3} | {:.4} | {:.1} % | {} |",
+            r.subject, r.speed, r.label, r.metrics.rms_error_rad, r.metrics.max_error_rad, r.metrics.rms_torque_nm, r.torque.chatter_max_rel, 100.0 * r.torque.saturation_fraction, if r.stable { "yes" } else { "NO" }
+        );
+    }
+    let _ = writeln!(s, "\n### MSTFLTDC against the paper's experiment (1×)\n");
+    let _ = writeln!(s, "| subject | paper ‖e‖ (rad) | this, recommended ‖e‖ | ratio | this, paper's configuration ‖e‖ | ratio |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for (name, _) in &opts.subjects {
+        let find = |label: &str| rep.rows.iter().find(|r| &r.subject == name && r.speed == 1 && r.label.contains(label));
+        if let (Some(p), Some(rec), Some(pap)) = (paper_error(name), find("recommended"), find("paper's configuration")) {
+            let _ = writeln!(s, "| {name} | {p:.4} | {:.4} | {:.2} | {:.4} | {:.2} |", rec.metrics.rms_error_rad, rec.metrics.rms_error_rad / p, pap.metrics.rms_error_rad, pap.metrics.rms_error_rad / p);
+        }
+    }
+    let _ = writeln!(s, "\n### Tuning sweep (subject A, 1×, {} plant; budgets per joint: RMS τ ≤ {TORQUE_BUDGET}·τ_max, saturated ≤ {} %, HP-RMS τ ≤ {CHATTER_BUDGET}·τ_max)\n", opts.sweep_plant.name(), 100.0 * SATURATION_BUDGET);
+    let _ = writeln!(s, "| family | points | admissible | tuned setup | ‖e‖_RMS (rad) | chattering |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for fam in FAMILIES {
+        let n = rep.sweep.iter().filter(|p| p.family == fam).count();
+        let a = rep.sweep.iter().filter(|p| p.family == fam && p.admissible).count();
+        match tuned(&rep.sweep, fam) {
+            Some(t) => {
+                let _ = writeln!(s, "| {fam} | {n} | {a} | {} | {:.5} | {:.4} |", t.setup, t.metrics.rms_error_rad, t.torque.chatter_max_rel);
+            }
+            None => {
+                let _ = writeln!(s, "| {fam} | {n} | {a} | none admissible | – | – |");
+            }
+        }
+    }
+    if let Some(r) = rep.sweep.iter().find(|p| p.family == RECOMMENDED_FAMILY) {
+        let dom = dominating(&rep.sweep, r);
+        let _ = writeln!(s, "\nMSTFLTDC recommended in the sweep's setting: ‖e‖ = {:.5} rad, chattering {:.4}; sweep points of other families dominating it on (‖e‖, chattering): {}.", r.metrics.rms_error_rad, r.torque.chatter_max_rel, dom.len());
+        for d in dom.iter().take(10) {
+            let _ = writeln!(s, "- {} ({}): ‖e‖ = {:.5}, chattering {:.4}", d.family, d.setup, d.metrics.rms_error_rad, d.torque.chatter_max_rel);
+        }
+    }
+    let unstable = rep.rows.iter().filter(|r| !r.stable).count();
+    let _ = writeln!(s, "\nUnstable main-table runs: {unstable} of {}. {} sweep points. {elapsed_s:.1} s ({} threads).", rep.rows.len(), rep.sweep.len(), opts.threads);
+    s
+}
+
+/// Family name of the recommended MSTFLTDC point added to the sweep.
+pub const RECOMMENDED_FAMILY: &str = "MSTFLTDC recommended";
+
+/// Logs (MCAP, CSV) and figures of the kept runs (subject A, 1×) into `<out>/<stem>.*` and
+/// `<out>/figures/`, and the sweep's error–chattering plane with MSTFLTDC's recommended point
+/// marked (`<out>/figures/srex_pareto.png`).
+pub fn write_srex_files(rep: &SrexReproduction, out: &std::path::Path) -> Result<(), crate::reproduce::WriteError> {
+    use crate::plots::{ScatterPoint, run_figures, scatter_plot};
+    use crate::{McapOptions, write_csv_file, write_mcap_file};
+    let werr = |p: &std::path::Path, m: String| crate::reproduce::WriteError { path: p.to_path_buf(), message: m };
+    let fig = out.join("figures");
+    for (i, run) in &rep.runs {
+        let r = &rep.rows[*i];
+        let slug: String = r.label.to_lowercase().chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
+        let slug = slug.split('_').filter(|s| !s.is_empty()).collect::<Vec<_>>().join("_");
+        let stem = format!("srex_{}_{}x_{slug}", r.subject, r.speed);
+        let mcap = out.join(format!("{stem}.mcap"));
+        write_mcap_file(&run.recording, &mcap, &McapOptions::default()).map_err(|e| werr(&mcap, e.to_string()))?;
+        let csv = out.join(format!("{stem}.csv"));
+        write_csv_file(&run.recording, &csv).map_err(|e| werr(&csv, e.to_string()))?;
+        run_figures(&run.recording, &fig, &stem, &format!("{}, subject {}, srex profile", r.label, r.subject)).map_err(|e| werr(&fig, e.0))?;
+    }
+    let pts: Vec<ScatterPoint> = rep
+        .sweep
+        .iter()
+        .filter(|p| p.stable && p.family != RECOMMENDED_FAMILY)
+        .map(|p| ScatterPoint { x: p.metrics.rms_error_rad, y: p.torque.chatter_max_rel, label: p.family.clone() })
+        .collect();
+    let hl = rep.sweep.iter().find(|p| p.family == RECOMMENDED_FAMILY).map(|p| ScatterPoint { x: p.metrics.rms_error_rad, y: p.torque.chatter_max_rel, label: "MSTFLTDC recommended".into() });
+    let path = fig.join("srex_pareto.png");
+    scatter_plot(&path, "srex profile: every sweep point (subject A, 1×)", "joint RMS error (rad)", "chattering: max_i HP-RMS(τ_i)/τ_max,i", &pts, hl.as_ref(), true, true).map_err(|e| werr(&path, e.0))?;
+    Ok(())
+}
+
+/// Actuation delays of the robustness study, control periods.
+pub const ROBUST_DELAYS: [usize; 4] = [0, 1, 2, 3];
+/// Encoder resolutions of the robustness study, counts per joint revolution: Hall sensors
+/// only (48 per motor revolution × 100, sheet §4), 200 and 500 lines ×4 through 100:1
+/// (80 000, 200 000 = the profile's), a 17-bit motor encoder (13 107 200, the ideal profile's).
+pub const ROBUST_ENCODER_COUNTS: [u64; 5] = [4_800, 80_000, 200_000, 2_000_000, 13_107_200];
+
+/// One robustness point.
+#[derive(Clone, Debug, Serialize)]
+pub struct RobustPoint {
+    /// "delay" or "encoder".
+    pub study: String,
+    /// The varied value (samples, or counts per joint revolution).
+    pub x: f64,
+    /// Row label of the controller.
+    pub label: String,
+    /// The run's metrics.
+    #[serde(flatten)]
+    pub metrics: Metrics,
+    /// Per-joint torque figures.
+    pub torque: TorqueFigures,
+    /// No fault, finite metrics.
+    pub stable: bool,
+}
+
+/// Error and chattering against the actuation delay ([`ROBUST_DELAYS`]) and the encoder
+/// resolution ([`ROBUST_ENCODER_COUNTS`]) for each `(label, setup)` on the `srex` profile
+/// (subject A, 1×, the sweep's plant). `recommend`, when given, re-derives MSTFLTDC's
+/// recommended configuration for each varied plant (the library's recommendation follows the
+/// plant it is given); the other setups stay fixed.
+pub fn robustness(
+    opts: &SrexOptions,
+    setups: &[(String, ControllerSetup)],
+    recommend: Option<&dyn Fn(&RunConfig) -> Result<ControllerSetup, ConfigError>>,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Vec<RobustPoint>, ConfigError> {
+    let task = crate::reproduce::task_at_speed(1)?;
+    let mut jobs = Vec::new();
+    let mut meta = Vec::new();
+    for (label, setup) in setups {
+        let is_rec = label.contains("recommended");
+        for &d in &ROBUST_DELAYS {
+            let mut c = base(Subject::A, setup, opts.sweep_plant, opts);
+            c.timing.actuation_delay_samples = d;
+            if let (true, Some(f)) = (is_rec, recommend) {
+                c = f(&c)?.apply(c);
+            }
+            jobs.push(c);
+            meta.push(("delay", d as f64, label.clone()));
+        }
+        for &n in &ROBUST_ENCODER_COUNTS {
+            let mut c = base(Subject::A, setup, opts.sweep_plant, opts);
+            c.sensor.counts_per_rev = n;
+            if let (true, Some(f)) = (is_rec, recommend) {
+                c = f(&c)?.apply(c);
+            }
+            jobs.push(c);
+            meta.push(("encoder", n as f64, label.clone()));
+        }
+    }
+    let mut out = Vec::new();
+    for ((study, x, label), r) in meta.into_iter().zip(run_many(&jobs, &task, opts.threads, &|i, _| progress(jobs[i].controller.name()))) {
+        let r = r?;
+        out.push(RobustPoint { study: study.into(), x, label, metrics: r.metrics, torque: torque_figures(&r), stable: r.stable() });
+    }
+    Ok(out)
+}
