@@ -45,8 +45,12 @@ mod _mstfl {
 
     #[pymodule_export]
     use crate::sim::config::{
-        PyControllerSpec, PyDisturbanceConfig, PyFriction, PyNominalSpec, PyParameterError, PyPlantKind, PyRunConfig, PySensorConfig, PyTruthConfig,
+        PyControllerSpec, PyDisturbanceConfig, PyFriction, PyNominalSpec, PyParameterError, PyPlantKind, PyRunConfig, PySensorConfig, PyTiming, PyTruthConfig,
     };
+    #[pymodule_export]
+    use crate::sim::drive::{PyDriveConfig, PyStiffness, PyStribeckFriction};
+    #[pymodule_export]
+    use crate::sim::human::{PyHumanConfig, PySpasticity, PyTremor};
     #[pymodule_export]
     use crate::sim::reproduce::{PyReproduction, PyRow, reproduce};
     #[pymodule_export]
@@ -70,6 +74,8 @@ mod _mstfl {
         m.add("TOPICS", srex_report::TOPICS.to_vec())?;
         m.add("RUN_FIGURES", srex_report::RUN_FIGURES.to_vec())?;
         m.add("PAPER_SAMPLE_PERIOD_S", mstfl_core::PAPER_SAMPLE_PERIOD_S)?;
+        let profiles: Vec<&str> = srex_sim::Profile::ALL.iter().map(|p| p.name()).collect();
+        m.add("PROFILES", pyo3::types::PyTuple::new(m.py(), profiles)?)?;
         Ok(())
     }
 }

@@ -1,4 +1,5 @@
-//! The run configuration (srex-sim `config.rs`, `truth.rs`, `loads.rs`, `sensor.rs`): one Python
+//! The run configuration (srex-sim `config.rs`, `truth.rs`, `loads.rs`, `sensor.rs`; the drive
+//! train and the arm on cuffs are in the sibling modules `drive` and `human`): one Python
 //! class per Rust struct, nested as in Rust. These classes only convert; every value is
 //! checked by srex-sim's `RunConfig::validate` (called by `simulate`, or `RunConfig.validate()`),
 //! which raises `ConfigError` naming the field by its path (`sensor.velocity_noise_std`).
@@ -7,27 +8,43 @@
 //! back, e.g. `cfg.sensor = cfg.sensor.replace(velocity_noise_std=0.002)`. Their defaults are
 //! the Rust constructors' (`SensorConfig::default()`, `Friction::srex_default()`, …).
 
+use super::drive::PyDriveConfig;
+use super::human::PyHumanConfig;
 use crate::convert::{V7, per_joint};
 use crate::errors::config_error;
 use crate::gains::{PyMstflGains, PyPdGains, PyPidGains, PyStsmcGains};
 use crate::model::PySubject;
 use mstfl_core::{MstflGains, StsmcGains};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyInt};
 use srex_model::SrexParams;
-use srex_sim::{ControllerSpec, DEFAULT_M_BAR_SCALE, DisturbanceConfig, Friction, NominalSpec, ParameterError, PlantKind, RunConfig, SensorConfig, TruthConfig, VelocitySource};
+use srex_sim::{
+    ConfigError, ControllerSpec, DEFAULT_M_BAR_SCALE, DisturbanceConfig, Friction, NominalSpec, ParameterError, PlantKind, Profile, RunConfig, SensorConfig, Timing, TruthConfig,
+    VelocitySource,
+};
 
-fn v7_list(v: &V7) -> Vec<f64> {
+pub(crate) fn v7_list(v: &V7) -> Vec<f64> {
     v.as_slice().to_vec()
 }
 
-fn opt_v7(obj: Option<&Bound<'_, PyAny>>, name: &str, default: V7) -> PyResult<V7> {
+pub(crate) fn opt_v7(obj: Option<&Bound<'_, PyAny>>, name: &str, default: V7) -> PyResult<V7> {
     obj.map_or(Ok(default), |o| per_joint(o, name))
+}
+
+/// A count or an index argument (`default` when not given): a Python `int` that fits a
+/// `usize`. Not an int: `TypeError`; negative or too large: `ValueError`, both naming `name`.
+/// Its range is checked by srex-sim's validation (which names the field).
+pub(crate) fn opt_usize(obj: Option<&Bound<'_, PyAny>>, name: &str, default: usize) -> PyResult<usize> {
+    let Some(o) = obj else { return Ok(default) };
+    if !o.is_instance_of::<PyInt>() {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!("{name}: expected an int >= 0, got {}", o.get_type().name()?)));
+    }
+    o.extract::<usize>().map_err(|_| pyo3::exceptions::PyValueError::new_err(format!("{name}: expected an int in 0 ..= {}, got {}", usize::MAX, o.repr().map_or_else(|_| "?".into(), |r| r.to_string()))))
 }
 
 /// `type(self)(**{**self.as_dict(), **changes})`: every frozen configuration class's
 /// `replace`, so unknown names raise the constructor's `TypeError`.
-fn replace_via_init<'py>(slf: &Bound<'py, PyAny>, changes: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn replace_via_init<'py>(slf: &Bound<'py, PyAny>, changes: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
     let merged = slf.call_method0("as_dict")?.cast_into::<PyDict>()?;
     if let Some(ch) = changes {
         merged.update(ch.as_mapping())?;
@@ -35,7 +52,7 @@ fn replace_via_init<'py>(slf: &Bound<'py, PyAny>, changes: Option<&Bound<'py, Py
     slf.get_type().call((), Some(&merged))
 }
 
-fn repr_via_dict(slf: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
+pub(crate) fn repr_via_dict(slf: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
     let d = slf.call_method0("as_dict")?.cast_into::<PyDict>()?;
     let mut parts = Vec::new();
     for (k, v) in d.iter() {
@@ -474,8 +491,11 @@ impl PyParameterError {
 }
 
 /// The true plant (srex-sim `TruthConfig`): the default SREx exoskeleton with `subject`
-/// strapped in (a Subject, or None for the exoskeleton alone; default Subject.A) and the
-/// parameter `error` of its links (default ParameterError()).
+/// strapped in (a Subject, or None for the exoskeleton alone; default Subject.A), the
+/// `armature` J_m n² per joint (kg·m², a number or (7,); default the placeholder of
+/// `SrexParams::default()`, 0.12 on joints 1–4 and 0.03 on 5–7; `RunConfig.srex()` sets the
+/// sheet's `DriveConfig.srex_armature()`) and the parameter `error` of its links (default
+/// ParameterError()). With a drive train the armature is the drive's motor side.
 #[pyclass(name = "TruthConfig", module = "mstfl", from_py_object, frozen, eq)]
 #[derive(Clone, Copy, PartialEq)]
 pub struct PyTruthConfig(pub TruthConfig);
@@ -483,14 +503,24 @@ pub struct PyTruthConfig(pub TruthConfig);
 #[pymethods]
 impl PyTruthConfig {
     #[new]
-    #[pyo3(signature = (*, subject=Some(PySubject(srex_model::Subject::A)), error=None))]
-    fn new(subject: Option<PySubject>, error: Option<PyParameterError>) -> Self {
-        Self(TruthConfig { params: SrexParams { subject: subject.map(|s| s.0), ..SrexParams::default() }, error: error.map_or_else(ParameterError::default, |e| e.0) })
+    #[pyo3(signature = (*, subject=Some(PySubject(srex_model::Subject::A)), armature=None, error=None))]
+    fn new(subject: Option<PySubject>, armature: Option<&Bound<'_, PyAny>>, error: Option<PyParameterError>) -> PyResult<Self> {
+        let d = SrexParams::default();
+        let armature = opt_v7(armature, "armature", V7::from(d.armature))?;
+        Ok(Self(TruthConfig {
+            params: SrexParams { subject: subject.map(|s| s.0), armature: armature.into(), ..d },
+            error: error.map_or_else(ParameterError::default, |e| e.0),
+        }))
     }
     /// The subject strapped in, or None.
     #[getter]
     fn subject(&self) -> Option<PySubject> {
         self.0.subject().map(PySubject)
+    }
+    /// Armature J_m n² per joint, kg·m².
+    #[getter]
+    fn armature(&self) -> Vec<f64> {
+        self.0.params.armature.to_vec()
     }
     /// The parameter error.
     #[getter]
@@ -501,6 +531,7 @@ impl PyTruthConfig {
     fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("subject", self.subject())?;
+        d.set_item("armature", self.armature())?;
         d.set_item("error", self.error())?;
         Ok(d)
     }
@@ -514,19 +545,87 @@ impl PyTruthConfig {
     }
 }
 
+/// Loop timing of the real-time controller (srex-sim `Timing`, sheet §1): the torque computed
+/// from the sample at t_k takes effect `actuation_delay_samples` control periods later (an int,
+/// 0 ..= 8; zero-order hold), and the plant's sample instants jitter by U(−jitter_s, jitter_s)
+/// (s, in [0, sample_period_s / 4]), drawn from the run's master seed. Defaults:
+/// `Timing::ideal()` (0, 0.0); `Timing.srex()` is one period of delay and ±10 µs.
+#[pyclass(name = "Timing", module = "mstfl", from_py_object, frozen, eq)]
+#[derive(Clone, Copy, PartialEq)]
+pub struct PyTiming(pub Timing);
+
+#[pymethods]
+impl PyTiming {
+    #[new]
+    #[pyo3(signature = (*, actuation_delay_samples=None, jitter_s=None))]
+    fn new(actuation_delay_samples: Option<&Bound<'_, PyAny>>, jitter_s: Option<f64>) -> PyResult<Self> {
+        let d = Timing::ideal();
+        Ok(Self(Timing {
+            actuation_delay_samples: opt_usize(actuation_delay_samples, "actuation_delay_samples", d.actuation_delay_samples)?,
+            jitter_s: jitter_s.unwrap_or(d.jitter_s),
+        }))
+    }
+    /// No delay, no jitter (the ideal profile).
+    #[staticmethod]
+    fn ideal() -> Self {
+        Self(Timing::ideal())
+    }
+    /// The SREx's loop: one period of actuation delay, ±10 µs jitter (the srex profile).
+    #[staticmethod]
+    fn srex() -> Self {
+        Self(Timing::srex())
+    }
+    /// Actuation delay, control periods.
+    #[getter]
+    fn actuation_delay_samples(&self) -> usize {
+        self.0.actuation_delay_samples
+    }
+    /// Half-width of the sample-instant jitter, s.
+    #[getter]
+    fn jitter_s(&self) -> f64 {
+        self.0.jitter_s
+    }
+    /// The fields as a dict (the constructor's keywords).
+    fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("actuation_delay_samples", self.actuation_delay_samples())?;
+        d.set_item("jitter_s", self.jitter_s())?;
+        Ok(d)
+    }
+    /// A copy with the given fields changed.
+    #[pyo3(signature = (**changes))]
+    fn replace<'py>(slf: &Bound<'py, Self>, changes: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
+        replace_via_init(slf.as_any(), changes)
+    }
+    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+        repr_via_dict(slf.as_any(), "Timing")
+    }
+}
+
 /// Everything one run needs besides the task (srex-sim `RunConfig`).
 ///
-/// `RunConfig(subject=Subject.A, controller=None, seed=1)` is `RunConfig::paper`: rapier plant
-/// with 4 substeps, ±20 % parameter error, friction, disturbance and encoder quantisation,
-/// sample_period_s = 1.25 ms, model-free nominal for MSTFLTDC/STSMC/TDC and RNEA for CTC/PID.
+/// `RunConfig(subject=Subject.A, controller=None, seed=1)` is `RunConfig::paper`, the "ideal"
+/// profile: rapier plant with 4 substeps, ±20 % parameter error, friction, disturbance and
+/// encoder quantisation, sample_period_s = 1.25 ms, model-free nominal for MSTFLTDC/STSMC/TDC
+/// and RNEA for CTC/PID, no drive train, the arm rigidly on the links, no delay.
+/// `RunConfig.srex(...)` is the SREx as built (`docs/srex-as-built.md`): drive train, arm on
+/// cuffs, motor encoder, one period of delay and ±10 µs jitter, 25 substeps, a 5° start
+/// offset; `RunConfig.for_profile(name, ...)` takes a name of `PROFILES`. The read-only
+/// `profile` is "ideal", "srex" or "custom" (the plant-side fields match neither).
 /// Attributes (as in Rust): `controller`, `nominal`, `truth`, `plant`, `substeps`, `friction`,
-/// `disturbance`, `sensor`, `tde_cutoff_hz`, `sample_period_s`, `duration_s`, `seed`; every one
-/// is settable, and `replace(**changes)` returns a modified copy. Values are checked when the
-/// run starts (or by `validate()`), with a `ConfigError` naming the field.
+/// `disturbance`, `sensor`, `drive` (DriveConfig or None), `human` (HumanConfig or None),
+/// `timing`, `initial_offset_rad`, `tde_cutoff_hz`, `sample_period_s`, `duration_s`, `seed`;
+/// every one is settable, and `replace(**changes)` returns a modified copy. Values are checked
+/// when the run starts (or by `validate()`), with a `ConfigError` naming the field.
 ///
 /// >>> cfg = RunConfig(Subject.B, ControllerSpec.stsmc(), seed=3).replace(duration_s=0.5)
-/// >>> cfg.controller.name, cfg.duration_s, cfg.sample_period_s
-/// ('STSMC', 0.5, 0.00125)
+/// >>> cfg.controller.name, cfg.duration_s, cfg.sample_period_s, cfg.profile
+/// ('STSMC', 0.5, 0.00125, 'ideal')
+/// >>> s = RunConfig.srex(seed=3)
+/// >>> s.profile, s.timing.actuation_delay_samples, s.drive is not None, s.substeps
+/// ('srex', 1, True, 25)
+/// >>> s.replace(timing=Timing.ideal()).profile
+/// 'custom'
 #[pyclass(name = "RunConfig", module = "mstfl", from_py_object, eq)]
 #[derive(Clone, Copy, PartialEq)]
 pub struct PyRunConfig(pub RunConfig);
@@ -542,8 +641,29 @@ impl PyRunConfig {
     #[staticmethod]
     #[pyo3(signature = (subject=None, controller=None, seed=1))]
     fn paper(subject: Option<PySubject>, controller: Option<PyControllerSpec>, seed: u64) -> Self {
-        let spec = controller.map_or_else(ControllerSpec::mstfltdc_paper, |c| c.0);
-        Self(RunConfig::paper(subject.map_or(srex_model::Subject::A, |s| s.0), spec, seed))
+        Self::for_profile_enum(Profile::Ideal, subject, controller, seed)
+    }
+    /// The srex profile (srex-sim `RunConfig::srex`): the plant-side fields of `paper` replaced
+    /// by the SREx as built; controller-side fields (gains, nominal, tde_cutoff_hz) as in `paper`.
+    #[staticmethod]
+    #[pyo3(signature = (subject=None, controller=None, seed=1))]
+    fn srex(subject: Option<PySubject>, controller: Option<PyControllerSpec>, seed: u64) -> Self {
+        Self::for_profile_enum(Profile::Srex, subject, controller, seed)
+    }
+    /// `paper` ("ideal") or `srex` ("srex") by name (case-insensitive); any other name raises
+    /// `ConfigError` with field "profile".
+    #[staticmethod]
+    #[pyo3(signature = (profile, subject=None, controller=None, seed=1))]
+    fn for_profile(py: Python<'_>, profile: &str, subject: Option<PySubject>, controller: Option<PyControllerSpec>, seed: u64) -> PyResult<Self> {
+        let names: Vec<&str> = Profile::ALL.iter().map(|p| p.name()).collect();
+        let p = Profile::from_name(profile).ok_or_else(|| config_error(py, &ConfigError::new("profile", format!("must be one of {names:?} (got {profile:?})"))))?;
+        Ok(Self::for_profile_enum(p, subject, controller, seed))
+    }
+    /// "ideal" or "srex" when every plant-side field equals that profile's, else "custom"
+    /// (srex-sim `RunConfig::profile_name`; the physics engine does not change it).
+    #[getter]
+    fn profile(&self) -> &'static str {
+        self.0.profile_name()
     }
     /// Checks every field (srex-sim `RunConfig::validate`); raises `ConfigError` naming the
     /// field, e.g. `sensor.velocity_noise_std`.
@@ -572,7 +692,7 @@ impl PyRunConfig {
     fn __repr__(&self) -> String {
         let c = &self.0;
         let subject = c.truth.subject().map_or("none".to_string(), |s| format!("({} m, {} kg)", s.height_m, s.mass_kg));
-        format!("RunConfig(controller={}, subject={subject}, plant={}, duration_s={:?}, seed={})", c.controller.name(), c.plant.name(), c.duration_s, c.seed)
+        format!("RunConfig(controller={}, subject={subject}, plant={}, profile={}, duration_s={:?}, seed={})", c.controller.name(), c.plant.name(), c.profile_name(), c.duration_s, c.seed)
     }
 
     /// Controller and gains.
@@ -647,6 +767,42 @@ impl PyRunConfig {
     fn set_sensor(&mut self, v: PySensorConfig) {
         self.0.sensor = v.0;
     }
+    /// Drive train (DriveConfig), or None for a rigid ideal actuator (the ideal profile).
+    #[getter]
+    fn get_drive(&self) -> Option<PyDriveConfig> {
+        self.0.drive.map(PyDriveConfig)
+    }
+    #[setter]
+    fn set_drive(&mut self, v: Option<PyDriveConfig>) {
+        self.0.drive = v.map(|d| d.0);
+    }
+    /// The subject's arm on cuffs (HumanConfig), or None for the arm rigidly on the links.
+    #[getter]
+    fn get_human(&self) -> Option<PyHumanConfig> {
+        self.0.human.map(PyHumanConfig)
+    }
+    #[setter]
+    fn set_human(&mut self, v: Option<PyHumanConfig>) {
+        self.0.human = v.map(|h| h.0);
+    }
+    /// Loop timing: actuation delay and jitter.
+    #[getter]
+    fn get_timing(&self) -> PyTiming {
+        PyTiming(self.0.timing)
+    }
+    #[setter]
+    fn set_timing(&mut self, v: PyTiming) {
+        self.0.timing = v.0;
+    }
+    /// Start offset from q_d(0) on every joint, rad, in [−0.5, 0.5] (ideal 0, srex 5°).
+    #[getter]
+    fn get_initial_offset_rad(&self) -> f64 {
+        self.0.initial_offset_rad
+    }
+    #[setter]
+    fn set_initial_offset_rad(&mut self, v: f64) {
+        self.0.initial_offset_rad = v;
+    }
     /// Low-pass cut-off on ĥ, Hz (0 = off; below the Nyquist frequency).
     #[getter]
     fn get_tde_cutoff_hz(&self) -> f64 {
@@ -685,5 +841,29 @@ impl PyRunConfig {
     }
 }
 
+impl PyRunConfig {
+    fn for_profile_enum(profile: Profile, subject: Option<PySubject>, controller: Option<PyControllerSpec>, seed: u64) -> Self {
+        let spec = controller.map_or_else(ControllerSpec::mstfltdc_paper, |c| c.0);
+        Self(RunConfig::for_profile(profile, subject.map_or(srex_model::Subject::A, |s| s.0), spec, seed))
+    }
+}
+
 /// The attributes of `RunConfig`, in Rust's field order.
-pub const FIELDS: [&str; 12] = ["controller", "nominal", "truth", "plant", "substeps", "friction", "disturbance", "sensor", "tde_cutoff_hz", "sample_period_s", "duration_s", "seed"];
+pub const FIELDS: [&str; 16] = [
+    "controller",
+    "nominal",
+    "truth",
+    "plant",
+    "substeps",
+    "friction",
+    "disturbance",
+    "sensor",
+    "drive",
+    "human",
+    "timing",
+    "initial_offset_rad",
+    "tde_cutoff_hz",
+    "sample_period_s",
+    "duration_s",
+    "seed",
+];

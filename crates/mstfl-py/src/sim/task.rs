@@ -1,7 +1,9 @@
 //! Tasks (srex-sim `task.rs`): the Cartesian triangle and a joint sine, as the simulator runs
 //! them.
 
+use super::config::opt_usize;
 use crate::convert::{V7, per_joint, series_out, vec_out, vec7_finite};
+use crate::errors::config_error;
 use crate::model::PyModel;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -34,7 +36,14 @@ fn default_triangle() -> Arc<TriangleTask<7>> {
 /// The Cartesian triangle of the reproduction (Section 3.2), mapped to joint space by
 /// closed-loop inverse kinematics (eq. 36) on `model` (default: the SREx nominal): side
 /// `side_m` (0.18 m), `lap_s` s per lap (15), `laps` (1), in the vertical plane in front of
-/// the shoulder, starting at `srex_home()`.
+/// the shoulder, starting at `srex_home()`. `speed` (an int, 1 ..= 10; srex-sim
+/// `TriangleTaskConfig::srex_at_speed`) runs laps of 15 s / speed, `speed` of them, so every
+/// speed lasts 15 s (the sheet's 1×, 2×, 3×; the CLI's `--speed`); it sets `lap_s` and `laps`,
+/// so it cannot be given with them. A speed out of range raises `ConfigError` with field
+/// "speed".
+///
+/// >>> TriangleTask(speed=3).duration
+/// 15.0
 #[pyclass(name = "TriangleTask", module = "mstfl", from_py_object, frozen)]
 #[derive(Clone)]
 pub struct PyTriangleTask(pub Arc<TriangleTask<7>>);
@@ -42,12 +51,16 @@ pub struct PyTriangleTask(pub Arc<TriangleTask<7>>);
 #[pymethods]
 impl PyTriangleTask {
     #[new]
-    #[pyo3(signature = (model=None, *, side_m=None, lap_s=None, laps=None))]
-    fn new(py: Python<'_>, model: Option<PyRef<'_, PyModel>>, side_m: Option<f64>, lap_s: Option<f64>, laps: Option<usize>) -> PyResult<Self> {
-        if model.is_none() && side_m.is_none() && lap_s.is_none() && laps.is_none() {
-            return Ok(Self(default_triangle()));
+    #[pyo3(signature = (model=None, *, side_m=None, lap_s=None, laps=None, speed=None))]
+    fn new(py: Python<'_>, model: Option<PyRef<'_, PyModel>>, side_m: Option<f64>, lap_s: Option<f64>, laps: Option<usize>, speed: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let speed = speed.map(|s| opt_usize(Some(s), "speed", 1)).transpose()?;
+        if speed.is_some() && (lap_s.is_some() || laps.is_some()) {
+            return Err(pyo3::exceptions::PyValueError::new_err("TriangleTask: speed sets lap_s and laps; give either speed or lap_s/laps"));
         }
-        let mut cfg = TriangleTaskConfig::srex_default();
+        let mut cfg = match speed {
+            Some(s) => TriangleTaskConfig::srex_at_speed(s).map_err(|e| config_error(py, &e))?,
+            None => TriangleTaskConfig::srex_default(),
+        };
         if let Some(s) = side_m {
             cfg.side_m = s;
         }
@@ -59,6 +72,9 @@ impl PyTriangleTask {
         }
         if !(cfg.side_m.is_finite() && cfg.side_m > 0.0 && cfg.lap_s.is_finite() && cfg.lap_s > 0.0 && cfg.laps >= 1) {
             return Err(pyo3::exceptions::PyValueError::new_err("TriangleTask: side_m and lap_s must be finite and > 0, laps >= 1"));
+        }
+        if model.is_none() && cfg == TriangleTaskConfig::srex_default() {
+            return Ok(Self(default_triangle()));
         }
         let m = match model {
             Some(m) => m.0.require::<7>(py, "model")?,
