@@ -84,7 +84,9 @@ class ConfigError(MstflError, ValueError):
 
     Attributes:
         field: the field's path from ``RunConfig``, e.g. ``"sensor.velocity_noise_std"``,
-            ``"truth.error.mass_rel"``, ``"friction.coulomb[3]"``, ``"configs[2].duration_s"``.
+            ``"truth.error.mass_rel"``, ``"friction.coulomb[3]"``, ``"drive.stiffness.k1[3]"``,
+            ``"human.spasticity.delay_s"``, ``"timing.jitter_s"``, ``"configs[2].duration_s"``;
+            ``"profile"`` for an unknown profile name, ``"speed"`` for a task speed out of range.
     """
 
     def __init__(self, message: str, field: str) -> None:
