@@ -285,6 +285,10 @@ pub struct SrexReproduction {
     pub rows: Vec<SrexRow>,
     /// The runs of subject A at 1× of the main table, for figures and logs: `(row index, run)`.
     pub runs: Vec<(usize, RunResult)>,
+    /// MSTFLTDC's controller change reported on both profiles (1×, rapier): per subject and
+    /// profile, Table 1 gains in the paper's configuration and in the configuration the
+    /// library recommends for that profile's plant.
+    pub change: Vec<SrexRow>,
 }
 
 /// The rows of the main table: `(label, setup)`: MSTFLTDC with Table 1 gains in the paper's
@@ -346,7 +350,45 @@ pub fn reproduce_srex(opts: &SrexOptions, recommended: ControllerSetup, progress
             }
         }
     }
-    Ok(SrexReproduction { sweep, rows, runs })
+    let change = controller_change(opts, progress)?;
+    Ok(SrexReproduction { sweep, rows, runs, change })
+}
+
+/// MSTFLTDC (Table 1 gains) in the paper's configuration and in [`srex_sim::recommended_setup`]
+/// for each profile's plant, both subjects, 1×, the main table's plant.
+pub fn controller_change(opts: &SrexOptions, progress: &(dyn Fn(&str) + Sync)) -> Result<Vec<SrexRow>, ConfigError> {
+    let task = crate::reproduce::task_at_speed(1)?;
+    let mut jobs = Vec::new();
+    let mut meta = Vec::new();
+    for (name, subject) in &opts.subjects {
+        for profile in Profile::ALL {
+            let mut c = RunConfig::for_profile(profile, *subject, ControllerSpec::mstfltdc_paper(), opts.seed);
+            c.plant = opts.plant;
+            c.duration_s = opts.duration_s;
+            let rec = srex_sim::recommended_setup(&c)?;
+            jobs.push(c);
+            meta.push((name.clone(), profile, "MSTFLTDC (Table 1, paper's configuration)", ControllerSetup::of(&c)));
+            jobs.push(rec.apply(c));
+            meta.push((name.clone(), profile, "MSTFLTDC (Table 1, recommended configuration)", rec));
+        }
+    }
+    let mut out = Vec::new();
+    for ((name, profile, label, setup), r) in meta.into_iter().zip(run_many(&jobs, &task, opts.threads, &|i, _| progress(jobs[i].controller.name()))) {
+        let r = r?;
+        out.push(SrexRow {
+            subject: name,
+            speed: 1,
+            label: label.into(),
+            controller: setup.controller.name().into(),
+            setup: setup.label(),
+            torque: torque_figures(&r),
+            stable: r.stable(),
+            metrics: r.metrics,
+            profile: profile.name().into(),
+            seed: opts.seed,
+        });
+    }
+    Ok(out)
 }
 
 /// The paper's experimental MSTFLTDC error per subject (Table 2), rad.
@@ -400,6 +442,12 @@ pub fn srex_table(rep: &SrexReproduction, recommended: &ControllerSetup, elapsed
         for d in dom.iter().take(10) {
             let _ = writeln!(s, "- {} ({}): ‖e‖ = {:.5}, chattering {:.4}", d.family, d.setup, d.metrics.rms_error_rad, d.torque.chatter_max_rel);
         }
+    }
+    let _ = writeln!(s, "\n### MSTFLTDC's controller change on both profiles (1×, {} plant)\n", opts.plant.name());
+    let _ = writeln!(s, "| subject | profile | configuration | setup | ‖e‖_RMS (rad) | max \\|e\\| (rad) | chattering | stable |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    for r in &rep.change {
+        let _ = writeln!(s, "| {} | {} | {} | {} | {:.5} | {:.4} | {:.4} | {} |", r.subject, r.profile, r.label, r.setup, r.metrics.rms_error_rad, r.metrics.max_error_rad, r.torque.chatter_max_rel, if r.stable { "yes" } else { "NO" });
     }
     let unstable = rep.rows.iter().filter(|r| !r.stable).count();
     let _ = writeln!(s, "\nUnstable main-table runs: {unstable} of {}. {} sweep points. {elapsed_s:.1} s ({} threads).", rep.rows.len(), rep.sweep.len(), opts.threads);

@@ -135,7 +135,7 @@ impl<const N: usize> HumanConfig<N> {
         each_in_range("passive_stiffness", &self.passive_stiffness, 0.0, 1e4)?;
         each_in_range("passive_damping", &self.passive_damping, 0.0, 1e3)?;
         if let Some(t) = &self.tremor {
-            in_range("tremor.freq_hz", t.freq_hz, 0.0, 100.0).map_err(|e| e)?;
+            in_range("tremor.freq_hz", t.freq_hz, 0.0, 100.0)?;
             each_in_range("tremor.amplitude", &t.amplitude, 0.0, 100.0)?;
             in_range("tremor.modulation_depth", t.modulation_depth, 0.0, 1.0)?;
             in_range("tremor.modulation_hz", t.modulation_hz, 0.0, 100.0)?;
