@@ -19,6 +19,7 @@
 
 use crate::math::{c, sig_half};
 use crate::GainError;
+pub use crate::tde_loop::{polynomial_radius, schur_stable, schur_stable_within, TdeLoop, TdeVelocity, TDE_POLY_LEN};
 use core::fmt;
 use nalgebra::allocator::Allocator;
 use nalgebra::{Const, DefaultAllocator, DimDiff, DimSub, Matrix2, RealField, SMatrix, SVector, U1};
@@ -159,6 +160,7 @@ pub fn moreno_osorio<T: RealField + Copy>(k1: T, k2: T, bound: &PerturbationBoun
 /// | `s0` | s₀, rad/s | finite | initial state of the bound (35) |
 /// | `w0` | w₀, rad/s² | finite | initial state of the bound (35) |
 /// | `perturbation` | δ₁, δ₂ | `None`, or both finite and `≥ 0` | bounds of absolute values |
+/// | `tde` | [`TdeCheckInput`] | `None`, or see [`TdeCheckInput::validate`] | the TDE condition with an actuation delay |
 ///
 /// Consistency: every number the analysis derives must be finite — `λ₁²`, `λ₂` and their
 /// `λ/δ` versions in `R` (21), `σ t_s R₁₁` in `D` (31), and `V(γ₀)` — so gains or initial
@@ -182,6 +184,9 @@ pub struct GainCheckInput<T> {
     pub w0: T,
     /// Perturbation bounds for the Moreno–Osorio condition; `None` skips it.
     pub perturbation: Option<PerturbationBound<T>>,
+    /// The time-delay-estimation condition with an actuation delay ([`TdeCheckInput`],
+    /// built by [`TdeCondition::check_input`]); `None` skips it.
+    pub tde: Option<TdeCheckInput<T>>,
 }
 
 impl<T: RealField + Copy> GainCheckInput<T> {
@@ -196,6 +201,7 @@ impl<T: RealField + Copy> GainCheckInput<T> {
             s0: T::one(),
             w0: T::zero(),
             perturbation: None,
+            tde: None,
         }
     }
 
@@ -235,6 +241,9 @@ impl<T: RealField + Copy> GainCheckInput<T> {
             if !(p.delta2.is_finite() && p.delta2 >= zero) {
                 return err("delta2", "must be finite and >= 0");
             }
+        }
+        if let Some(t) = &self.tde {
+            t.validate()?;
         }
         // Consistency: the largest matrices the analysis builds must be finite. The far
         // analysis (λ/δ) is the larger one; blame δ only when the near one is fine.
@@ -279,13 +288,19 @@ pub struct GainReport<T: RealField + Copy> {
     pub robust_near: Option<[Condition<T>; 2]>,
     /// Moreno–Osorio conditions with `(λ₁/δ, λ₂/δ)`.
     pub robust_far: Option<[Condition<T>; 2]>,
+    /// The TDE condition with the actuation delay ([`TdeReport`]), when `input.tde` is set.
+    pub tde: Option<TdeReport<T>>,
 }
 
 impl<T: RealField + Copy> GainReport<T> {
-    /// Every computed condition holds.
+    /// Every computed condition holds (the TDE condition included, when checked).
     pub fn all_hold(&self) -> bool {
         let robust = |r: &Option<[Condition<T>; 2]>| r.is_none_or(|c| c.iter().all(|c| c.holds));
-        self.near.holds() && self.far.is_none_or(|f| f.holds()) && robust(&self.robust_near) && robust(&self.robust_far)
+        self.near.holds()
+            && self.far.is_none_or(|f| f.holds())
+            && robust(&self.robust_near)
+            && robust(&self.robust_far)
+            && self.tde.is_none_or(|t| t.condition.holds)
     }
 }
 
@@ -302,7 +317,8 @@ pub fn check_gains<T: RealField + Copy>(input: &GainCheckInput<T>) -> Result<Gai
         (Some(p), Some(d)) => Some(moreno_osorio(i.lambda1 / d, i.lambda2 / d, &p)),
         _ => None,
     };
-    Ok(GainReport { input: *i, near, far, robust_near, robust_far })
+    let tde = i.tde.map(|t| t.report());
+    Ok(GainReport { input: *i, near, far, robust_near, robust_far, tde })
 }
 
 fn fmt_cond<T: RealField + Copy + fmt::Display + fmt::LowerExp>(f: &mut fmt::Formatter<'_>, c: &Condition<T>) -> fmt::Result {
@@ -329,6 +345,39 @@ fn fmt_analysis<T: RealField + Copy + fmt::Display + fmt::LowerExp>(f: &mut fmt:
     }
 }
 
+fn fmt_tde<T: RealField + Copy + fmt::Display + fmt::LowerExp>(f: &mut fmt::Formatter<'_>, t: &TdeReport<T>) -> fmt::Result {
+    let i = &t.input;
+    let l = &i.tde_loop;
+    let name = |v: TdeVelocity| match v {
+        TdeVelocity::Sampled => "sampled",
+        TdeVelocity::PositionDifference => "position difference",
+    };
+    let vel = format_args!("velocity {}, paired as {}", name(l.velocity), name(l.paired_velocity));
+    writeln!(
+        f,
+        "  time-delay estimation, constant M-bar: actuation delay d = {} samples, TDE compensates {} ({}), {}, h-hat filter gain a = {}",
+        l.delay_samples,
+        l.compensated_delay_samples,
+        if l.aligned() { "aligned" } else { "NOT aligned" },
+        vel,
+        l.filter_gain
+    )?;
+    writeln!(f, "    mu = eig(M(q)^-1 M-bar) at scale 1: [{:.6e}, {:.6e}]; M-bar scale checked: {}", i.mu_min, i.mu_max, i.scale)?;
+    match t.stable_mu {
+        Some((lo, hi)) => writeln!(f, "    loop radius < 1 - margin ({}) for mu in ({:.6e}, {:.6e})", i.margin, lo, hi)?,
+        None => writeln!(f, "    no mu gives a loop radius < 1 - margin ({})", i.margin)?,
+    }
+    match t.stable_scale {
+        Some((lo, hi)) => writeln!(f, "    stable M-bar scale range: ({:.6e}, {:.6e})", lo, hi)?,
+        None => writeln!(f, "    stable M-bar scale range: none (mu_max/mu_min too wide for this delay)")?,
+    }
+    match t.recommended {
+        Some((k, r)) => writeln!(f, "    recommended M-bar scale: {:.6e} (worst loop radius {:.6e})", k, r)?,
+        None => writeln!(f, "    recommended M-bar scale: none")?,
+    }
+    fmt_cond(f, &t.condition)
+}
+
 impl<T: RealField + Copy + fmt::Display + fmt::LowerExp> fmt::Display for GainReport<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let i = &self.input;
@@ -349,6 +398,9 @@ impl<T: RealField + Copy + fmt::Display + fmt::LowerExp> fmt::Display for GainRe
                     fmt_cond(f, c)?;
                 }
             }
+        }
+        if let Some(t) = &self.tde {
+            fmt_tde(f, t)?;
         }
         writeln!(f, "  overall: {}", if self.all_hold() { "all conditions hold" } else { "SOME CONDITION FAILS" })
     }
@@ -441,4 +493,178 @@ impl<T: RealField + Copy, const N: usize> TdeCondition<T, N> {
             (k, self.radius(k))
         })
     }
+
+    /// The input of the delayed TDE condition for the observed `μ` range, the loop `lp`,
+    /// the scale in use (`M̄_used = scale · M̄`) and the radius margin; `None` if nothing
+    /// was observed.
+    pub fn check_input(&self, lp: TdeLoop<T>, scale: T, margin: T) -> Option<TdeCheckInput<T>> {
+        (self.samples > 0).then_some(TdeCheckInput { mu_min: self.mu_min, mu_max: self.mu_max, scale, margin, tde_loop: lp })
+    }
+
+    /// The `M̄` scales `(k_lo, k_hi)` for which the delayed TDE loop `lp` has radius
+    /// `< 1 − margin` at every observed `μ` ([`TdeCheckInput::stable_scale_range`]).
+    /// With `lp = TdeLoop::new(0, true)` this is the scale form of [`TdeCondition::max_scale`].
+    /// `None` if empty or nothing was observed.
+    pub fn stable_scale_range(&self, lp: TdeLoop<T>, margin: T) -> Option<(T, T)> {
+        let input = self.check_input(lp, T::one(), margin)?;
+        input.validate().ok()?;
+        input.stable_scale_range()
+    }
+
+    /// The recommended `M̄` scale for the delayed loop `lp` and its worst radius
+    /// ([`TdeCheckInput::recommended_scale`]); `None` if no scale is stable.
+    pub fn recommended_scale(&self, lp: TdeLoop<T>) -> Option<(T, T)> {
+        let input = self.check_input(lp, T::one(), T::zero())?;
+        input.validate().ok()?;
+        input.recommended_scale()
+    }
+}
+
+/// Inputs of the TDE condition with an actuation delay in [`check_gains`]
+/// ([`GainCheckInput::tde`]); build it from sampled mass matrices with
+/// [`TdeCondition::check_input`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TdeCheckInput<T> {
+    /// Smallest eigenvalue `μ_min > 0` of `M(q)⁻¹M̄` over the sampled configurations, at
+    /// scale 1 (–).
+    pub mu_min: T,
+    /// Largest eigenvalue `μ_max ≥ μ_min` (–).
+    pub mu_max: T,
+    /// The `M̄` scale `k > 0` the controller uses (`M̄_used = k M̄`), –.
+    pub scale: T,
+    /// Required stability margin on the loop's spectral radius, `radius < 1 − margin`,
+    /// `0 ≤ margin < 1`.
+    pub margin: T,
+    /// The loop: plant delay, compensated delay, velocity estimator, filter.
+    pub tde_loop: TdeLoop<T>,
+}
+
+impl<T: RealField + Copy> TdeCheckInput<T> {
+    /// Checks the fields; the error names `mu_min`, `mu_max`, `scale`, `margin`,
+    /// `actuation_delay_samples` (either delay `> MAX_ACTUATION_DELAY`) or `filter_gain`.
+    pub fn validate(&self) -> Result<(), GainError> {
+        let err = |parameter, reason| Err(GainError { parameter, joint: None, reason });
+        let zero = T::zero();
+        if !(self.mu_min.is_finite() && self.mu_min > zero) {
+            return err("mu_min", "must be finite and > 0");
+        }
+        if !(self.mu_max.is_finite() && self.mu_max >= self.mu_min) {
+            return err("mu_max", "must be finite and >= mu_min");
+        }
+        if !(self.scale.is_finite() && self.scale > zero) {
+            return err("scale", "must be finite and > 0");
+        }
+        if !(self.margin >= zero && self.margin < T::one()) {
+            return err("margin", "must lie in [0, 1)");
+        }
+        let l = &self.tde_loop;
+        if l.delay_samples > crate::MAX_ACTUATION_DELAY || l.compensated_delay_samples > crate::MAX_ACTUATION_DELAY {
+            return err("actuation_delay_samples", "must be <= MAX_ACTUATION_DELAY (8)");
+        }
+        if !(l.filter_gain > zero && l.filter_gain <= T::one()) {
+            return err("filter_gain", "must lie in (0, 1]");
+        }
+        if !(self.mu_max * self.scale).is_finite() {
+            return err("scale", "too large: scale mu_max overflows");
+        }
+        Ok(())
+    }
+
+    /// Worst spectral radius of the loop over `μ ∈ [k μ_min, k μ_max]` at scale `k`: the
+    /// maximum over both ends and 7 interior points (geometric spacing). The radius is
+    /// quasi-convex in `μ` for the loops of [`TdeLoop`] (it falls then rises), so the ends
+    /// decide; the interior points guard the claim.
+    pub fn worst_radius(&self, scale: T) -> T {
+        let (lo, hi) = (scale * self.mu_min, scale * self.mu_max);
+        let ratio = hi / lo;
+        let mut worst = T::zero();
+        for j in 0..=8 {
+            let mu = if j == 8 { hi } else { lo * ratio.powf(c::<T>(j as f64 / 8.0)) };
+            worst = worst.max(self.tde_loop.spectral_radius(mu));
+        }
+        worst
+    }
+
+    /// The scale interval `(k_lo, k_hi)` for which every `μ ∈ [k μ_min, k μ_max]` gives a
+    /// radius `< 1 − margin`: `k_lo = μ_lo/μ_min`, `k_hi = μ_hi/μ_max` with `(μ_lo, μ_hi)`
+    /// = [`TdeLoop::stable_mu_range`]; `None` if empty.
+    pub fn stable_scale_range(&self) -> Option<(T, T)> {
+        let (lo, hi) = self.tde_loop.stable_mu_range(self.margin)?;
+        let (k_lo, k_hi) = (lo / self.mu_min, hi / self.mu_max);
+        (k_lo < k_hi).then_some((k_lo, k_hi))
+    }
+
+    /// The recommended scale and its worst radius: the `k` in the stable range (margin 0)
+    /// minimising [`TdeCheckInput::worst_radius`] — the fastest worst-case decay of the TDE
+    /// error, and so the farthest from both stability edges in the loop's own measure. A
+    /// 32-point scan of the range, then golden-section search around the best point
+    /// (the worst radius is quasi-convex in `k`: the maximum of two quasi-convex ends).
+    /// For `d = 0` aligned with sampled velocity it is `2/(μ_min + μ_max)`
+    /// ([`TdeCondition::best_scale`]). `None` if no scale is stable.
+    pub fn recommended_scale(&self) -> Option<(T, T)> {
+        let (k_lo, k_hi) = TdeCheckInput { margin: T::zero(), ..*self }.stable_scale_range()?;
+        const SCAN: usize = 32;
+        let at = |i: usize| k_lo + (k_hi - k_lo) * c::<T>(i as f64 / SCAN as f64);
+        let mut best = 1;
+        let mut best_r = self.worst_radius(at(1));
+        for i in 2..SCAN {
+            let r = self.worst_radius(at(i));
+            if r < best_r {
+                best = i;
+                best_r = r;
+            }
+        }
+        let (mut a, mut b) = (at(best - 1), at(best + 1));
+        let g = c::<T>(0.618_033_988_749_894_8);
+        let (mut x1, mut x2) = (b - (b - a) * g, a + (b - a) * g);
+        let (mut f1, mut f2) = (self.worst_radius(x1), self.worst_radius(x2));
+        for _ in 0..60 {
+            if f1 <= f2 {
+                b = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = b - (b - a) * g;
+                f1 = self.worst_radius(x1);
+            } else {
+                a = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = a + (b - a) * g;
+                f2 = self.worst_radius(x2);
+            }
+        }
+        let (k, r) = if f1 <= f2 { (x1, f1) } else { (x2, f2) };
+        Some(if r <= best_r { (k, r) } else { (at(best), best_r) })
+    }
+
+    /// The report: stable `μ` and scale ranges, the recommendation, and the condition
+    /// `1 − margin > worst radius at input.scale`.
+    pub fn report(&self) -> TdeReport<T> {
+        let worst = self.worst_radius(self.scale);
+        TdeReport {
+            input: *self,
+            stable_mu: self.tde_loop.stable_mu_range(self.margin),
+            stable_scale: self.stable_scale_range(),
+            recommended: self.recommended_scale(),
+            worst_radius: worst,
+            condition: Condition::new("1 - margin > worst TDE loop radius over mu in [k mu_min, k mu_max]", T::one() - self.margin, worst),
+        }
+    }
+}
+
+/// The TDE condition's results ([`GainReport::tde`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TdeReport<T> {
+    /// What was checked.
+    pub input: TdeCheckInput<T>,
+    /// `(μ_lo, μ_hi)`: ratios with loop radius `< 1 − margin` ([`TdeLoop::stable_mu_range`]).
+    pub stable_mu: Option<(T, T)>,
+    /// `(k_lo, k_hi)`: `M̄` scales keeping the whole sampled `μ` range inside it.
+    pub stable_scale: Option<(T, T)>,
+    /// `(k, radius)`: the recommended scale ([`TdeCheckInput::recommended_scale`]).
+    pub recommended: Option<(T, T)>,
+    /// Worst loop radius at `input.scale`.
+    pub worst_radius: T,
+    /// `1 − margin > worst_radius`.
+    pub condition: Condition<T>,
 }

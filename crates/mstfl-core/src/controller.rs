@@ -7,7 +7,10 @@
 //! 1. check `dt`, `q, q̇` and the reference `q_d, q̇_d, q̈_d` (finite, within [`Limits`]);
 //! 2. `e = q − q_d`, `ė = q̇ − q̇_d`;
 //! 3. time-delay estimation (eq. 17): `q̈_{k−1} ≈ (q̇_k − q̇_{k−1}) / dt`,
-//!    `ĥ_k = q̈_{k−1} − v_{k−1}`, optionally low-passed; `ĥ = 0` at the first sample;
+//!    `ĥ_k = q̈_{k−1} − v_{k−1−d}` with `d` = [`Config::actuation_delay_samples`] (the
+//!    command whose torque acted over the interval `[t_{k−1}, t_k]`; `d = 0` is eq. 17 as
+//!    printed) — or `(v_{k−1−d} + v_{k−2−d})/2` when the velocity is a position
+//!    difference ([`TdeVelocity`]) — optionally low-passed; `ĥ = 0` at the first sample;
 //! 4. the law's outer loop gives `v_k` (or a feedback torque, for PID);
 //! 5. `τ = M₀(q)v + C₀(q,q̇)q̇ + G₀(q)` (eq. 6) through the [`NominalModel`], then per-joint
 //!    saturation and the optional rate limit;
@@ -130,6 +133,30 @@ pub enum SafeTorque {
     HoldGravity,
 }
 
+/// Largest supported [`Config::actuation_delay_samples`]: the controller keeps the last
+/// `MAX_ACTUATION_DELAY + 1` realised accelerations in a fixed array (`(MAX + 1)·N` scalars),
+/// so the delay is bounded at compile time. 8 periods is 10 ms at the paper's 1.25 ms.
+pub const MAX_ACTUATION_DELAY: usize = 8;
+
+/// Length of the realised-acceleration history (`v_{k−1} … v_{k−2−d}`).
+const V_RING: usize = MAX_ACTUATION_DELAY + 2;
+
+/// How the velocity fed to the controller is obtained: it decides which past commands
+/// produced the backward-difference acceleration that TDE reads ([`Config::tde_velocity`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TdeVelocity {
+    /// `q̇_k` sampled (a tachometer, an observer without lag, a simulator's true velocity).
+    /// The acceleration over `[t_{k−1}, t_k]` is that of the command `v_{k−1−d}` alone.
+    #[default]
+    Sampled,
+    /// `q̇_k = (q_k − q_{k−1})/t_s`, the backward difference of sampled positions (what a
+    /// drive computes from its encoder). Then `(q̇_k − q̇_{k−1})/t_s` is the second
+    /// difference of position, which under a zero-order-hold torque is exactly
+    /// `(α_{k−1} + α_{k−2})/2`, the mean of the accelerations of the last two periods: the
+    /// commands that produced it are `v_{k−1−d}` and `v_{k−2−d}`, with weight ½ each.
+    PositionDifference,
+}
+
 /// Configuration shared by every controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Config<T: RealField + Copy, const N: usize> {
@@ -140,22 +167,44 @@ pub struct Config<T: RealField + Copy, const N: usize> {
     /// amplified by the `1/dt` of the acceleration estimate at the price of lag inside the
     /// TDE loop (DESIGN.md §3: a 30 Hz cut-off quadrupled the RMS error in a prototype).
     pub tde_cutoff_hz: T,
+    /// Actuation (transport) delay `d` of the drive, in control periods (samples); default
+    /// `0`, at most [`MAX_ACTUATION_DELAY`].
+    ///
+    /// The torque computed from sample `k` acts on the plant from `t_{k+d}` on (zero-order
+    /// hold), so the acceleration measured over `[t_{k−1}, t_k]`,
+    /// `q̈_{k−1} ≈ (q̇_k − q̇_{k−1})/dt` (rad/s²), was produced by the command `v_{k−1−d}`.
+    /// Time-delay estimation pairs them: `ĥ_k = q̈_{k−1} − v_{k−1−d}` (rad/s²). With `d = 0`
+    /// this is eq. (17) and the step is bit for bit the undelayed controller. Set it to the
+    /// drive's real delay (SREx: one period, DESIGN.md §7); the stability of the loop with a
+    /// given `d`, aligned or not, is computed by [`crate::check::TdeLoop`].
+    pub actuation_delay_samples: usize,
+    /// How the velocity in [`Measurement::qd`] is obtained, which fixes the command TDE
+    /// subtracts: [`TdeVelocity::Sampled`] (default) `v_{k−1−d}`;
+    /// [`TdeVelocity::PositionDifference`] `(v_{k−1−d} + v_{k−2−d})/2`. Pairing an
+    /// encoder-differentiated velocity with `v_{k−1−d}` alone leaves the loop marginal for
+    /// `d ≥ 1` (stable only for `μ < 0.016` at `d = 1`, [`crate::check::TdeLoop`]); the
+    /// mean pairing is stable at least for `0 < μ < 2` at every `d` (3 at `d = 0`, 2.24 at `d = 1`).
+    pub tde_velocity: TdeVelocity,
     /// Output while a fault is latched.
     pub safe_torque: SafeTorque,
 }
 
 impl<T: RealField + Copy, const N: usize> Default for Config<T, N> {
     fn default() -> Self {
-        Self { limits: Limits::default(), tde_cutoff_hz: T::zero(), safe_torque: SafeTorque::Zero }
+        Self { limits: Limits::default(), tde_cutoff_hz: T::zero(), actuation_delay_samples: 0, tde_velocity: TdeVelocity::Sampled, safe_torque: SafeTorque::Zero }
     }
 }
 
 impl<T: RealField + Copy, const N: usize> Config<T, N> {
-    /// Validates the limits and the cut-off (`f_c ≥ 0`, finite).
+    /// Validates the limits, the cut-off (`f_c ≥ 0`, finite) and the actuation delay
+    /// (`d ≤ MAX_ACTUATION_DELAY`, error on `"actuation_delay_samples"`).
     pub fn validate(&self) -> Result<(), GainError> {
         self.limits.validate()?;
         if !(self.tde_cutoff_hz.is_finite() && self.tde_cutoff_hz >= T::zero()) {
             return Err(GainError { parameter: "tde_cutoff_hz", joint: None, reason: "must be finite and >= 0" });
+        }
+        if self.actuation_delay_samples > MAX_ACTUATION_DELAY {
+            return Err(GainError { parameter: "actuation_delay_samples", joint: None, reason: "must be <= MAX_ACTUATION_DELAY (8)" });
         }
         Ok(())
     }
@@ -213,7 +262,12 @@ pub struct Controller<T: RealField + Copy, const N: usize, L: Law<T, N>, M: Nomi
     config: Config<T, N>,
     // --- state (cleared by reset) ---
     prev_qd: Option<SVector<T, N>>,
-    prev_v: SVector<T, N>,
+    /// Realised accelerations `v_{k−1}, …, v_{k−2−d}` (rad/s²), a ring over the first
+    /// `d + 2` slots: `v_ring[v_head]` is `v_{k−1}`, `v_ring[(v_head + span − j) % span]`
+    /// is `v_{k−1−j}` (`span = d + 2`). Zero before the first step (no torque acted before
+    /// the start).
+    v_ring: [SVector<T, N>; V_RING],
+    v_head: usize,
     h_hat: SVector<T, N>,
     prev_tau: SVector<T, N>,
     last_valid_q: Option<SVector<T, N>>,
@@ -242,7 +296,8 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
             nominal,
             config,
             prev_qd: None,
-            prev_v: SVector::zeros(),
+            v_ring: [SVector::zeros(); V_RING],
+            v_head: 0,
             h_hat: SVector::zeros(),
             prev_tau: SVector::zeros(),
             last_valid_q: None,
@@ -276,12 +331,14 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         L::NAME
     }
 
-    /// Clears all state: TDE history (`ĥ = 0` at the next sample), the law's integrals,
+    /// Clears all state: TDE history (`ĥ = 0` at the next sample, the realised-acceleration
+    /// history zero), the law's integrals,
     /// the rate-limit memory (the next torque is rate-limited from zero) and the fault latch.
     pub fn reset(&mut self) {
         self.law.reset();
         self.prev_qd = None;
-        self.prev_v = SVector::zeros();
+        self.v_ring = [SVector::zeros(); V_RING];
+        self.v_head = 0;
         self.h_hat = SVector::zeros();
         self.prev_tau = SVector::zeros();
         self.last_valid_q = None;
@@ -326,10 +383,19 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         }
         self.last_valid_q = Some(meas.q);
 
-        // Time-delay estimation, eq. (17), with the backward-difference acceleration.
+        // Time-delay estimation, eq. (17), with the backward-difference acceleration, paired
+        // with the command whose torque produced it (`v_{k−1−d}`).
+        let d = self.config.actuation_delay_samples % (MAX_ACTUATION_DELAY + 1);
+        let span = d + 2;
         if L::USES_TDE {
             if let Some(prev_qd) = self.prev_qd {
-                let raw = (meas.qd - prev_qd) * (T::one() / dt) - self.prev_v;
+                // v_{k−1−d} and v_{k−2−d}.
+                let v_d = self.v_ring[(self.v_head + 2) % span % V_RING];
+                let v_acting = match self.config.tde_velocity {
+                    TdeVelocity::Sampled => v_d,
+                    TdeVelocity::PositionDifference => (v_d + self.v_ring[(self.v_head + 1) % span % V_RING]) * c::<T>(0.5),
+                };
+                let raw = (meas.qd - prev_qd) * (T::one() / dt) - v_acting;
                 if self.config.tde_cutoff_hz > T::zero() {
                     let tau_f = T::one() / (c::<T>(2.0) * T::pi() * self.config.tde_cutoff_hz);
                     let a = dt / (dt + tau_f);
@@ -365,7 +431,8 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         };
         let v = if first_non_finite(&v).is_some() { v_cmd.unwrap_or_else(SVector::zeros) } else { v };
         self.prev_qd = Some(meas.qd);
-        self.prev_v = v;
+        self.v_head = (self.v_head + 1) % span;
+        self.v_ring[self.v_head] = v;
         self.prev_tau = tau;
         out.v = v;
         out.tau_unsat = tau_unsat;

@@ -16,7 +16,7 @@
 //! | mass matrix (CRBA) | [`crba`] | kg·m² |
 //! | forward dynamics | [`aba`], [`forward_dynamics_crba`] | rad/s² |
 //! | redundancy resolution, eq. (36) | [`resolve_position_rate`], [`resolve_pose_rate`] | rad/s |
-//! | model-free nominal inertia `M̄` (TDE) | [`model_free_m_bar`], [`recommended_m_bar`] | kg·m² |
+//! | model-free nominal inertia `M̄` (TDE) | [`model_free_m_bar`], [`recommended_m_bar`], [`recommended_m_bar_delayed`] (actuation delay) | kg·m² |
 //!
 //! Units above are for revolute joints; a prismatic joint's coordinate is in m, its force in
 //! N, its mass-matrix entries in kg (kg·m for mixed entries).
@@ -66,7 +66,7 @@ mod workspace;
 pub use aba::aba;
 pub use crba::{crba, forward_dynamics_crba};
 pub use kinematics::{forward_kinematics, tool_jacobian, tool_jacobian_dot_qd};
-pub use m_bar::{RecommendedMBar, model_free_m_bar, recommended_m_bar};
+pub use m_bar::{RecommendedMBar, RecommendedMBarDelayed, model_free_m_bar, recommended_m_bar, recommended_m_bar_delayed, sampled_tde_condition};
 pub use model::{DhRow, Inertial, JointKind, JointLimits, Model, ModelError, NAME_CAPACITY, Name, default_gravity};
 pub use nominal::RneaNominal;
 pub use redundancy::{Damping, Resolved, resolve_pose_rate, resolve_position_rate};

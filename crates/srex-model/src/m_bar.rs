@@ -10,7 +10,7 @@
 
 use crate::model::JointKind;
 use crate::{Model, Workspace, crba};
-use mstfl_core::TdeCondition;
+use mstfl_core::{TdeCheckInput, TdeCondition, TdeLoop};
 use nalgebra::{Const, DefaultAllocator, DimDiff, DimSub, RealField, SVector, U1, allocator::Allocator};
 
 /// `diag(M(q)) · scale`, kg·m² (kg for prismatic joints): the model-free nominal inertia at
@@ -55,6 +55,25 @@ where
     Const<N>: DimSub<U1>,
     DefaultAllocator: Allocator<DimDiff<Const<N>, U1>>,
 {
+    let (diagonal, cond) = sampled_tde_condition(model, q, samples, seed);
+    let (scale, radius) = cond.best_scale()?;
+    Some(RecommendedMBar { m_bar: diagonal * scale, diagonal, scale, radius, radius_at_unit_scale: cond.radius(T::one()), samples: cond.samples() })
+}
+
+/// The TDE condition of the model-free nominal `M̄ = diag(M(q₀))` (scale 1) observed on
+/// `M(q₀)` and `samples` configurations drawn as in [`recommended_m_bar`] (same `q₀`
+/// default, same generator and order): `(diag(M(q₀)), condition)`. The condition's
+/// `mu_range` is the `[μ_min, μ_max]` of `M(q)⁻¹ diag(M(q₀))`.
+pub fn sampled_tde_condition<T: RealField + Copy, const N: usize>(
+    model: &Model<T, N>,
+    q: Option<&SVector<T, N>>,
+    samples: usize,
+    seed: u64,
+) -> (SVector<T, N>, TdeCondition<T, N>)
+where
+    Const<N>: DimSub<U1>,
+    DefaultAllocator: Allocator<DimDiff<Const<N>, U1>>,
+{
     let q0 = q.copied().unwrap_or_else(|| model.default_configuration());
     let mut ws = Workspace::new();
     let m0 = crba(model, &mut ws, &q0);
@@ -66,8 +85,71 @@ where
         let qs = sample_configuration(model, &mut rng);
         cond.observe(&crba(model, &mut ws, &qs));
     }
-    let (scale, radius) = cond.best_scale()?;
-    Some(RecommendedMBar { m_bar: diagonal * scale, diagonal, scale, radius, radius_at_unit_scale: cond.radius(T::one()), samples: cond.samples() })
+    (diagonal, cond)
+}
+
+/// Result of [`recommended_m_bar_delayed`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecommendedMBarDelayed<T: RealField + Copy, const N: usize> {
+    /// The recommended `M̄ = k · diag(M(q₀))`, kg·m² (kg for prismatic joints).
+    pub m_bar: SVector<T, N>,
+    /// `diag(M(q₀))`, the unscaled diagonal at the evaluation configuration.
+    pub diagonal: SVector<T, N>,
+    /// The recommended scale `k` ([`TdeCheckInput::recommended_scale`]: the stable scale
+    /// minimising the worst spectral radius of the delayed TDE loop over the sampled `μ`).
+    pub scale: T,
+    /// The worst loop radius at `k` (`< 1`).
+    pub radius: T,
+    /// The scales `(k_lo, k_hi)` for which the delayed loop is stable at every sample.
+    pub stable_scale_range: (T, T),
+    /// The worst loop radius at scale 1 (the plain model-free `M̄`), for comparison;
+    /// `≥ 1` means `diag(M(q₀))` itself is unstable with this delay.
+    pub radius_at_unit_scale: T,
+    /// `(μ_min, μ_max)` of `M(q)⁻¹ diag(M(q₀))` over the samples.
+    pub mu_range: (T, T),
+    /// The loop analysed (delay, alignment, velocity estimator, filter).
+    pub tde_loop: TdeLoop<T>,
+    /// Configurations observed (the evaluation one included).
+    pub samples: usize,
+}
+
+/// [`recommended_m_bar`] for a drive with an actuation delay: the scale of
+/// `M̄ = k · diag(M(q₀))` is chosen for the delayed TDE loop `tde_loop`
+/// ([`mstfl_core::TdeLoop`]: delay `d`, aligned or not, velocity estimator, `ĥ` filter)
+/// instead of the undelayed `ρ(I − M⁻¹M̄)`: the stable scale minimising the worst loop
+/// radius over the sampled configurations (same sampling as [`recommended_m_bar`]).
+/// [`recommended_m_bar`] itself is unchanged. `None` if no mass matrix was positive
+/// definite, the loop is invalid, or no scale is stable.
+///
+/// For `TdeLoop::new(0, true)` the scale equals [`recommended_m_bar`]'s `2/(μ_min + μ_max)`
+/// to the search's precision (not bit for bit: it is found numerically).
+pub fn recommended_m_bar_delayed<T: RealField + Copy, const N: usize>(
+    model: &Model<T, N>,
+    q: Option<&SVector<T, N>>,
+    samples: usize,
+    seed: u64,
+    tde_loop: TdeLoop<T>,
+) -> Option<RecommendedMBarDelayed<T, N>>
+where
+    Const<N>: DimSub<U1>,
+    DefaultAllocator: Allocator<DimDiff<Const<N>, U1>>,
+{
+    let (diagonal, cond) = sampled_tde_condition(model, q, samples, seed);
+    let input: TdeCheckInput<T> = cond.check_input(tde_loop, T::one(), T::zero())?;
+    input.validate().ok()?;
+    let stable_scale_range = input.stable_scale_range()?;
+    let (scale, radius) = input.recommended_scale()?;
+    Some(RecommendedMBarDelayed {
+        m_bar: diagonal * scale,
+        diagonal,
+        scale,
+        radius,
+        stable_scale_range,
+        radius_at_unit_scale: input.worst_radius(T::one()),
+        mu_range: cond.mu_range(),
+        tde_loop,
+        samples: cond.samples(),
+    })
 }
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a tiny deterministic generator for sampling.
