@@ -61,6 +61,7 @@ pub fn run(a: &CheckArgs) -> Result<(), String> {
         s0: a.s0,
         w0: a.w0,
         perturbation: a.disturbance_rate.map(|l| PerturbationBound { delta1: a.delta1, delta2: l }),
+        tde: None,
     };
     let report = check_gains(&input).map_err(|e| format!("--{}: {e}", flag(e.parameter)))?;
     if a.json {

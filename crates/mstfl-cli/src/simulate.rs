@@ -112,6 +112,18 @@ pub struct SimulateArgs {
     /// Low-pass cut-off on ĥ, Hz (0 = off).
     #[arg(long, default_value_t = 0.0)]
     tde_cutoff: f64,
+    /// Actuation delay the controller's TDE compensates, samples (0 = eq. 17 as printed).
+    #[arg(long, default_value_t = 0)]
+    tde_delay: usize,
+    /// Velocity estimator the TDE pairs with: sampled (eq. 17 as printed) or difference
+    /// (the encoder's backward difference).
+    #[arg(long, default_value = "sampled")]
+    tde_velocity: String,
+    /// Use the library's recommended TDE configuration for this plant (aligned TDE and the
+    /// M̄ scale from the delayed TDE condition; overrides --m-bar-scale, --tde-delay,
+    /// --tde-velocity and --tde-cutoff).
+    #[arg(long)]
+    recommended: bool,
     /// Control period t_s, s.
     #[arg(long, default_value_t = PAPER_SAMPLE_PERIOD_S)]
     sample_period: f64,
@@ -207,8 +219,17 @@ pub fn config(a: &SimulateArgs) -> Result<RunConfig, String> {
         one_sample_delay: a.delay,
     };
     cfg.tde_cutoff_hz = a.tde_cutoff;
+    cfg.tde_delay_samples = a.tde_delay;
+    cfg.tde_velocity = match a.tde_velocity.to_ascii_lowercase().as_str() {
+        "sampled" => mstfl_core::TdeVelocity::Sampled,
+        "difference" => mstfl_core::TdeVelocity::PositionDifference,
+        other => return Err(format!("--tde-velocity must be 'sampled' or 'difference' (got '{other}')")),
+    };
     cfg.sample_period_s = a.sample_period;
     cfg.duration_s = a.duration;
+    if a.recommended {
+        cfg = srex_sim::recommended_setup(&cfg).map_err(|e| format!("--recommended: {e}"))?.apply(cfg);
+    }
     Ok(cfg)
 }
 

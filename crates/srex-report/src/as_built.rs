@@ -25,7 +25,7 @@ use srex_model::Subject;
 use srex_sim::{
     CHATTER_CUTOFF_HZ, ConfigError, ControllerSetup, ControllerSpec, Metrics, NominalSpec, PlantKind, Profile, RunConfig, RunResult, TruthConfig, lowpass_zero_phase, run_many,
 };
-use mstfl_core::{MstflGains, PdGains, PidGains, StsmcGains};
+use mstfl_core::{MstflGains, PdGains, PidGains, StsmcGains, TdeVelocity};
 use nalgebra::SVector;
 use serde::Serialize;
 
@@ -91,19 +91,34 @@ fn pd(omega: f64) -> PdGains<f64, 7> {
 ///
 /// | family | grid |
 /// |---|---|
-/// | MSTFLTDC | Table 1 gains; M̄ scale {0.05, 0.1, 0.2, 0.3, 0.5, 1.0} × ĥ low-pass {0, 30, 100, 200} Hz |
-/// | MSTFLTDC tuned gains | ρ {3.2, 10, 20} × λ₁ {10, 40} × λ₂ {2, 100, 1000} (Table 1's δ, α, p) × M̄ scale {0.1, 0.2}, ĥ low-pass 100 Hz |
+/// | MSTFLTDC | Table 1 gains; M̄ scale {0.1, 0.2, 0.3, 0.5, 0.72, 1.0} × ĥ low-pass {0, 100, 200} Hz × TDE {as printed, aligned} |
+/// | MSTFLTDC tuned gains | ρ {3.2, 10, 20} × λ₁ {10, 40} × λ₂ {2, 100, 1000} (Table 1's δ, α, p) × M̄ scale {0.2, 0.5} × TDE {as printed, aligned} |
 /// | STSMC model-free | ρ {3.2, 10, 20} × λ₁ {10, 40, 150} × λ₂ {2, 100, 1000} × M̄ scale {0.1, 0.2, 0.3} |
 /// | STSMC RNEA | ρ {3.2, 10, 20} × λ₁ {10, 40, 150} × λ₂ {2, 100, 1000} (RNEA nominal, the literature's STSMC) |
-/// | TDC | ω {10, 20, 40} rad/s × M̄ scale {0.05, 0.1, 0.2, 0.3, 0.5} × ĥ low-pass {0, 100} Hz |
+/// | TDC | ω {10, 20, 40} rad/s × M̄ scale {0.1, 0.2, 0.3, 0.5, 0.72} × ĥ low-pass {0, 100} Hz × TDE {as printed, aligned} |
+///
+/// "Aligned" TDE (a library feature every TDE law can use) compensates the profile's one
+/// sample of actuation delay and pairs with its backward-difference velocity
+/// (mstfl-core's `Config::actuation_delay_samples = 1`, `TdeVelocity::PositionDifference`).
 /// | CTC | ω {10, 20, 40, 60, 80} rad/s (RNEA) |
 /// | PID | {0.5, 1, 2, 4} × (200, 100, 10) (RNEA gravity) |
 pub fn tuning_grid() -> Vec<(&'static str, ControllerSetup)> {
     let mut g = Vec::new();
     let paper = MstflGains::<f64, 7>::paper();
-    for scale in [0.05, 0.1, 0.2, 0.3, 0.5, 1.0] {
-        for fc in [0.0, 30.0, 100.0, 200.0] {
-            g.push(("MSTFLTDC", ControllerSetup { controller: ControllerSpec::Mstfltdc(paper), nominal: NominalSpec::ModelFree { scale }, tde_cutoff_hz: fc }));
+    // TDE as printed (eq. 17) or aligned with the profile's 1-sample delay and its
+    // backward-difference velocity.
+    let tde = |c: ControllerSpec, scale: f64, fc: f64, aligned: bool| ControllerSetup {
+        controller: c,
+        nominal: NominalSpec::ModelFree { scale },
+        tde_cutoff_hz: fc,
+        tde_delay_samples: if aligned { 1 } else { 0 },
+        tde_velocity: if aligned { TdeVelocity::PositionDifference } else { TdeVelocity::Sampled },
+    };
+    for scale in [0.1, 0.2, 0.3, 0.5, 0.72, 1.0] {
+        for fc in [0.0, 100.0, 200.0] {
+            for aligned in [false, true] {
+                g.push(("MSTFLTDC", tde(ControllerSpec::Mstfltdc(paper), scale, fc, aligned)));
+            }
         }
     }
     // MSTFLTDC with its gains tuned like the baselines' (Table 1's δ, α, p kept).
@@ -111,8 +126,10 @@ pub fn tuning_grid() -> Vec<(&'static str, ControllerSetup)> {
         for l1 in [10.0, 40.0] {
             for l2 in [2.0, 100.0, 1000.0] {
                 let Ok(gains) = MstflGains::uniform(rho, l1, l2, paper.delta()[0], paper.alpha()[0], paper.p()[0]) else { continue };
-                for scale in [0.1, 0.2] {
-                    g.push(("MSTFLTDC tuned gains", ControllerSetup { controller: ControllerSpec::Mstfltdc(gains), nominal: NominalSpec::ModelFree { scale }, tde_cutoff_hz: 100.0 }));
+                for scale in [0.2, 0.5] {
+                    for aligned in [false, true] {
+                        g.push(("MSTFLTDC tuned gains", tde(ControllerSpec::Mstfltdc(gains), scale, 0.0, aligned)));
+                    }
                 }
             }
         }
@@ -123,26 +140,28 @@ pub fn tuning_grid() -> Vec<(&'static str, ControllerSetup)> {
                 let Ok(gains) = StsmcGains::uniform(rho, l1, l2) else { continue };
                 let c = ControllerSpec::Stsmc(gains);
                 for scale in [0.1, 0.2, 0.3] {
-                    g.push(("STSMC model-free", ControllerSetup { controller: c, nominal: NominalSpec::ModelFree { scale }, tde_cutoff_hz: 0.0 }));
+                    g.push(("STSMC model-free", ControllerSetup::with_nominal(c, NominalSpec::ModelFree { scale })));
                 }
-                g.push(("STSMC RNEA", ControllerSetup { controller: c, nominal: NominalSpec::Rnea, tde_cutoff_hz: 0.0 }));
+                g.push(("STSMC RNEA", ControllerSetup::with_nominal(c, NominalSpec::Rnea)));
             }
         }
     }
     for omega in [10.0, 20.0, 40.0] {
-        for scale in [0.05, 0.1, 0.2, 0.3, 0.5] {
+        for scale in [0.1, 0.2, 0.3, 0.5, 0.72] {
             for fc in [0.0, 100.0] {
-                g.push(("TDC", ControllerSetup { controller: ControllerSpec::Tdc(pd(omega)), nominal: NominalSpec::ModelFree { scale }, tde_cutoff_hz: fc }));
+                for aligned in [false, true] {
+                    g.push(("TDC", tde(ControllerSpec::Tdc(pd(omega)), scale, fc, aligned)));
+                }
             }
         }
     }
     for omega in [10.0, 20.0, 40.0, 60.0, 80.0] {
-        g.push(("CTC", ControllerSetup { controller: ControllerSpec::Ctc(pd(omega)), nominal: NominalSpec::Rnea, tde_cutoff_hz: 0.0 }));
+        g.push(("CTC", ControllerSetup::with_nominal(ControllerSpec::Ctc(pd(omega)), NominalSpec::Rnea)));
     }
     let (kp, ki, kd) = srex_sim::BASELINE_PID;
     for k in [0.5, 1.0, 2.0, 4.0] {
         if let Ok(p) = PidGains::new(V7::repeat(kp * k), V7::repeat(ki * k), V7::repeat(kd * k)) {
-            g.push(("PID", ControllerSetup { controller: ControllerSpec::Pid(p), nominal: NominalSpec::Rnea, tde_cutoff_hz: 0.0 }));
+            g.push(("PID", ControllerSetup::with_nominal(ControllerSpec::Pid(p), NominalSpec::Rnea)));
         }
     }
     g

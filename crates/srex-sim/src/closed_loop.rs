@@ -57,7 +57,13 @@ fn gain_error(field: &str, e: GainError) -> ConfigError {
 /// validation rejects a setting (e.g. `tde_cutoff_hz`).
 pub fn build_controller(cfg: &RunConfig, nominal_model: &Model<f64, N>) -> Result<Box<dyn Control<f64, N> + Send>, ConfigError> {
     let tau_max = V7::from_fn(|i, _| nominal_model.limits()[i].tau_max);
-    let config = Config { limits: Limits::with_tau_max(tau_max), tde_cutoff_hz: cfg.tde_cutoff_hz, ..Config::default() };
+    let config = Config {
+        limits: Limits::with_tau_max(tau_max),
+        tde_cutoff_hz: cfg.tde_cutoff_hz,
+        actuation_delay_samples: cfg.tde_delay_samples,
+        tde_velocity: cfg.tde_velocity,
+        ..Config::default()
+    };
     fn make<Nm: mstfl_core::NominalModel<f64, N> + Send + 'static>(spec: &ControllerSpec, nom: Nm, config: Config<f64, N>) -> Result<Box<dyn Control<f64, N> + Send>, GainError> {
         Ok(match *spec {
             ControllerSpec::Mstfltdc(g) => Box::new(Mstfltdc::new(g, nom, config)?),
@@ -76,7 +82,11 @@ pub fn build_controller(cfg: &RunConfig, nominal_model: &Model<f64, N>) -> Resul
     };
     // The controller's settings that come from the run configuration are `tde_cutoff_hz` and
     // the limits; its gains were validated when they were built.
-    built.map_err(|e| if e.parameter == "tde_cutoff_hz" { ConfigError::new("tde_cutoff_hz", e.reason) } else { gain_error("controller", e) })
+    built.map_err(|e| match e.parameter {
+        "tde_cutoff_hz" => ConfigError::new("tde_cutoff_hz", e.reason),
+        "actuation_delay_samples" => ConfigError::new("tde_delay_samples", e.reason),
+        _ => gain_error("controller", e),
+    })
 }
 
 /// The plant of `cfg`: the rigid-body link plant, wrapped in an [`AsBuiltPlant`] when the
@@ -145,6 +155,8 @@ pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, Confi
     extra.insert("nominal".into(), json!(match cfg.nominal { NominalSpec::ModelFree { scale } => format!("model-free (M_bar = {scale} diag M0(q_home))"), NominalSpec::Rnea => "RNEA".into() }));
     extra.insert("substeps".into(), json!(cfg.substeps));
     extra.insert("tde_cutoff_hz".into(), json!(cfg.tde_cutoff_hz));
+    extra.insert("tde_delay_samples".into(), json!(cfg.tde_delay_samples));
+    extra.insert("tde_velocity".into(), json!(format!("{:?}", cfg.tde_velocity)));
     extra.insert("profile".into(), json!(cfg.profile_name()));
     extra.insert("drive".into(), json!(cfg.drive.is_some()));
     extra.insert("arm_on_cuffs".into(), json!(cfg.human.is_some()));

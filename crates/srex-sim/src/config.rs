@@ -9,7 +9,7 @@
 
 use crate::error::{ConfigError, in_range, positive_upto};
 use crate::{DisturbanceConfig, DriveConfig, Friction, HumanConfig, SensorConfig, TruthConfig};
-use mstfl_core::{MstflGains, PAPER_SAMPLE_PERIOD_S, PdGains, PidGains, StsmcGains};
+use mstfl_core::{MstflGains, PAPER_SAMPLE_PERIOD_S, PdGains, PidGains, StsmcGains, TdeVelocity};
 use nalgebra::SVector;
 use serde_json::json;
 use srex_model::Subject;
@@ -170,17 +170,27 @@ pub struct ControllerSetup {
     pub nominal: NominalSpec,
     /// Low-pass cut-off on `ĥ`, Hz (0 = off).
     pub tde_cutoff_hz: f64,
+    /// Actuation delay the TDE compensates, samples ([`RunConfig::tde_delay_samples`]).
+    pub tde_delay_samples: usize,
+    /// Velocity estimator the TDE pairs with ([`RunConfig::tde_velocity`]).
+    pub tde_velocity: TdeVelocity,
 }
 
 impl ControllerSetup {
-    /// `controller` with [`NominalSpec::paper`] and no `ĥ` filter (the paper's setting).
+    /// `controller` with [`NominalSpec::paper`], no `ĥ` filter and eq. (17) as printed (the
+    /// paper's setting).
     pub fn paper(controller: ControllerSpec) -> Self {
-        Self { controller, nominal: NominalSpec::paper(&controller), tde_cutoff_hz: 0.0 }
+        Self { controller, nominal: NominalSpec::paper(&controller), tde_cutoff_hz: 0.0, tde_delay_samples: 0, tde_velocity: TdeVelocity::Sampled }
+    }
+
+    /// `controller` with `nominal` and the paper's TDE (no filter, no delay compensation).
+    pub fn with_nominal(controller: ControllerSpec, nominal: NominalSpec) -> Self {
+        Self { nominal, ..Self::paper(controller) }
     }
 
     /// The setup of `cfg`.
     pub fn of(cfg: &RunConfig) -> Self {
-        Self { controller: cfg.controller, nominal: cfg.nominal, tde_cutoff_hz: cfg.tde_cutoff_hz }
+        Self { controller: cfg.controller, nominal: cfg.nominal, tde_cutoff_hz: cfg.tde_cutoff_hz, tde_delay_samples: cfg.tde_delay_samples, tde_velocity: cfg.tde_velocity }
     }
 
     /// `cfg` with this controller side.
@@ -188,6 +198,8 @@ impl ControllerSetup {
         cfg.controller = self.controller;
         cfg.nominal = self.nominal;
         cfg.tde_cutoff_hz = self.tde_cutoff_hz;
+        cfg.tde_delay_samples = self.tde_delay_samples;
+        cfg.tde_velocity = self.tde_velocity;
         cfg
     }
 
@@ -205,7 +217,12 @@ impl ControllerSetup {
             NominalSpec::Rnea => "RNEA".into(),
         };
         let lp = if self.tde_cutoff_hz > 0.0 { format!(" LP{}Hz", self.tde_cutoff_hz) } else { String::new() };
-        format!("{} {gains} {nominal}{lp}", self.controller.name())
+        let aligned = if self.tde_delay_samples > 0 || self.tde_velocity != TdeVelocity::Sampled {
+            format!(" TDE-aligned(d={}, {})", self.tde_delay_samples, if self.tde_velocity == TdeVelocity::Sampled { "sampled q̇" } else { "q̇ by difference" })
+        } else {
+            String::new()
+        };
+        format!("{} {gains} {nominal}{lp}{aligned}", self.controller.name())
     }
 }
 
@@ -388,6 +405,14 @@ pub struct RunConfig {
     /// Low-pass cut-off on `ĥ`, Hz (0 = off), below the Nyquist frequency
     /// `1 / (2 sample_period_s)`; see [`mstfl_core::Config::tde_cutoff_hz`].
     pub tde_cutoff_hz: f64,
+    /// Actuation delay the controller's TDE compensates, samples (mstfl-core's
+    /// `Config::actuation_delay_samples`; TDE subtracts the command whose torque produced the
+    /// measured acceleration). A controller setting, independent of the plant's
+    /// [`Timing::actuation_delay_samples`]: default 0 (eq. 17 as printed).
+    pub tde_delay_samples: usize,
+    /// The velocity estimator the TDE pairs its command with (mstfl-core's
+    /// `Config::tde_velocity`). Default [`TdeVelocity::Sampled`] (eq. 17 as printed).
+    pub tde_velocity: TdeVelocity,
     /// Control period `t_s`, s, in `(0, MAX_SAMPLE_PERIOD_S]`. Default
     /// [`PAPER_SAMPLE_PERIOD_S`] (1.25 ms). The controller steps, the sensor samples and the
     /// plant holds the torque at this period.
@@ -418,6 +443,8 @@ impl RunConfig {
             timing: Timing::ideal(),
             initial_offset_rad: 0.0,
             tde_cutoff_hz: 0.0,
+            tde_delay_samples: 0,
+            tde_velocity: TdeVelocity::Sampled,
             sample_period_s: PAPER_SAMPLE_PERIOD_S,
             duration_s: None,
             seed,

@@ -10,9 +10,10 @@
 //! of the SREx loop) the loop sees the armature `J = (J_m + J_wg) N²` and below it `J + M_link`.
 //! The condition must hold on both, so both are observed.
 
-use crate::config::{ControllerSetup, NominalSpec, RunConfig};
+use crate::config::{ControllerSetup, ControllerSpec, NominalSpec, RunConfig};
 use crate::error::ConfigError;
-use mstfl_core::TdeCondition;
+use crate::VelocitySource;
+use mstfl_core::{TdeCondition, TdeLoop, TdeVelocity};
 use nalgebra::{SMatrix, SVector};
 use srex_model::{Workspace, crba, model_free_m_bar, srex_home};
 
@@ -49,15 +50,75 @@ pub fn tde_mu_range(cfg: &RunConfig) -> (TdeCondition<f64, 7>, V7) {
     (cond, m_bar)
 }
 
-/// MSTFLTDC's recommended configuration on the plant of `cfg` (gains: `cfg.controller`'s):
-/// model-free `M̄` with the scale that minimises the TDE loop's worst spectral radius over
-/// [`tde_mu_range`], and no `ĥ` low-pass.
+/// The TDE loop the recommendation designs for on the plant of `cfg`: the plant's actuation
+/// delay, the velocity estimator of its sensor (a backward difference of the encoder, or a
+/// sampled velocity), TDE aligned with both.
+pub fn recommended_tde_loop(cfg: &RunConfig) -> TdeLoop<f64> {
+    let velocity = match cfg.sensor.velocity {
+        VelocitySource::BackwardDifference => TdeVelocity::PositionDifference,
+        VelocitySource::True => TdeVelocity::Sampled,
+    };
+    TdeLoop::with_velocity(cfg.timing.actuation_delay_samples, true, velocity)
+}
+
+/// Time-scale separation the recommendation asks of the TDE loop: it must converge this many
+/// times faster than the outer loop (the sliding surface `ė = −ρ e`, or the PD's `ω`).
+pub const TDE_SEPARATION: f64 = 10.0;
+
+/// The outer loop's rate of `controller`, 1/s: the largest surface slope `ρ` (MSTFLTDC,
+/// STSMC), the PD's natural frequency `√K_p` (TDC, CTC), `K_p/K_d` for PID.
+pub fn outer_loop_rate(controller: &ControllerSpec) -> f64 {
+    let max = |v: &V7| v.iter().copied().fold(0.0, f64::max);
+    match controller {
+        ControllerSpec::Mstfltdc(g) => max(g.rho()),
+        ControllerSpec::Stsmc(g) => max(g.rho()),
+        ControllerSpec::Tdc(g) | ControllerSpec::Ctc(g) => max(g.kp()).sqrt(),
+        ControllerSpec::Pid(g) => max(&g.kp().component_div(g.kd())),
+    }
+}
+
+/// The library's recommended configuration of a TDE controller on the plant of `cfg` (gains:
+/// `cfg.controller`'s, e.g. Table 1's for MSTFLTDC):
+///
+/// - TDE aligned with the plant's actuation delay and velocity estimator
+///   ([`recommended_tde_loop`]: the command whose torque produced the measured
+///   acceleration);
+/// - model-free `M̄ = k diag M₀(q_home)` with the **smallest** scale `k` whose delayed TDE loop
+///   (worst spectral radius `r(k)` over the `μ` range of [`tde_mu_range`], mstfl-core's
+///   `TdeCheckInput::worst_radius`) converges [`TDE_SEPARATION`] times faster than the outer
+///   loop: `r(k) ≤ exp(−TDE_SEPARATION · ω_o · t_s)`, `ω_o` = [`outer_loop_rate`]. A smaller
+///   `M̄` multiplies the noise of the acceleration estimate (quantised velocity ÷ `t_s`) by
+///   less, a larger one converges faster; past the separation the outer loop no longer sees
+///   the difference. If no scale reaches the target, the scale of the smallest radius
+///   (`TdeCheckInput::recommended_scale`);
+/// - no `ĥ` low-pass (it adds lag inside the TDE loop, DESIGN.md §3).
+///
+/// Errors when no scale keeps the loop stable (naming `nominal`).
 pub fn recommended_setup(cfg: &RunConfig) -> Result<ControllerSetup, ConfigError> {
     let (cond, _) = tde_mu_range(cfg);
-    let Some((scale, _radius)) = cond.best_scale() else {
-        return Err(ConfigError::new("nominal", "no mass matrix of the plant could be observed for the TDE condition"));
+    let lp = recommended_tde_loop(cfg);
+    let none = || ConfigError::new("nominal", "no model-free M̄ scale keeps the delayed TDE loop stable on this plant");
+    let input = cond.check_input(lp, 1.0, 0.0).ok_or_else(none)?;
+    let (k_best, r_best) = input.recommended_scale().ok_or_else(none)?;
+    let target = (-TDE_SEPARATION * outer_loop_rate(&cfg.controller) * cfg.sample_period_s).exp();
+    let scale = if r_best > target {
+        k_best
+    } else {
+        // r(k) falls monotonically from k → 0 (r → 1) to k_best: bisect for r(k) = target.
+        let (mut lo, mut hi) = (0.0, k_best);
+        for _ in 0..80 {
+            let mid = 0.5 * (lo + hi);
+            if input.worst_radius(mid) > target { lo = mid } else { hi = mid }
+        }
+        hi
     };
-    Ok(ControllerSetup { controller: cfg.controller, nominal: NominalSpec::ModelFree { scale }, tde_cutoff_hz: 0.0 })
+    Ok(ControllerSetup {
+        controller: cfg.controller,
+        nominal: NominalSpec::ModelFree { scale },
+        tde_cutoff_hz: 0.0,
+        tde_delay_samples: lp.compensated_delay_samples,
+        tde_velocity: lp.paired_velocity,
+    })
 }
 
 #[cfg(test)]
@@ -70,7 +131,15 @@ mod tests {
     fn print_mu() {
         for cfg in [RunConfig::paper(Subject::A, ControllerSpec::mstfltdc_paper(), 1), RunConfig::srex(Subject::A, ControllerSpec::mstfltdc_paper(), 1)] {
             let (c, m) = tde_mu_range(&cfg);
-            eprintln!("{} m_bar {:?} mu {:?} best {:?}", cfg.profile_name(), m.as_slice(), c.mu_range(), c.best_scale());
+            let lp = recommended_tde_loop(&cfg);
+            eprintln!("recommended {:?}", recommended_setup(&cfg).map(|s| s.label()));
+            eprintln!("{} m_bar {:?} mu {:?} best {:?} range {:?} rec {:?}", cfg.profile_name(), m.as_slice(), c.mu_range(), c.best_scale(), c.stable_scale_range(lp, 0.0), c.recommended_scale(lp));
+            for d in 0..4 {
+                for aligned in [false, true] {
+                    let lp = TdeLoop::with_velocity(d, aligned, TdeVelocity::PositionDifference);
+                    eprintln!("  d={d} aligned={aligned}: range {:?} rec {:?}", c.stable_scale_range(lp, 0.0), c.recommended_scale(lp));
+                }
+            }
         }
     }
 }
