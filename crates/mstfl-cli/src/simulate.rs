@@ -193,6 +193,7 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<(), String> {
         v["gains"] = cfg.controller.gains_json();
         v["seed"] = cfg.seed.into();
         v["stable"] = r.stable().into();
+        v["unstable_reasons"] = r.stability().describe().into();
         v["fault"] = r.fault.as_ref().map(|(t, f)| format!("t = {t:.4} s: {f}")).into();
         println!("{}", serde_json::to_string_pretty(&v).map_err(|e| format!("metrics to JSON: {e}"))?);
     } else {
@@ -203,6 +204,11 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<(), String> {
         println!("  RMS torque        {:.4} N·m", m.rms_torque_nm);
         println!("  chattering index  {:.5}", m.chattering);
         println!("  torque TV         {:.1} N·m/s", m.torque_tv_per_s);
+        println!("  worst-joint chattering {:.4} N·m ({:.2} % of its limit)", m.chattering_max_nm, 100.0 * m.chattering_max_rel);
+        println!("  torque saturated  {:.1} % of samples", 100.0 * m.saturation_fraction);
+        println!("  reaching active   {:.1} % of samples", 100.0 * m.reaching_active_fraction);
+        let v = r.stability();
+        println!("  stable            {}", if v.is_stable() { "yes".to_string() } else { format!("NO: {}", v.describe().join("; ")) });
         if let Some((t, f)) = &r.fault {
             println!("  FAULT at t = {t:.4} s: {f}");
         }

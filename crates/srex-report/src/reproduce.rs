@@ -89,8 +89,10 @@ pub struct Row {
     /// The run's metrics (flattened into the row's JSON: `rms_error_rad`, …).
     #[serde(flatten)]
     pub metrics: Metrics,
-    /// No controller fault and finite metrics.
+    /// Stable by [`srex_sim::Stability`] (no fault, finite, errors and saturation within bounds, no limit cycle).
     pub stable: bool,
+    /// Why the run is not stable (empty when stable): [`srex_sim::Stability::describe`].
+    pub unstable_reasons: Vec<String>,
     /// Master seed.
     pub seed: u64,
 }
@@ -107,8 +109,9 @@ impl Row {
             gains: gains.into(),
             lambda1,
             lambda2,
-            metrics: r.metrics,
+            metrics: r.metrics.clone(),
             stable: r.stable(),
+            unstable_reasons: r.stability().describe(),
             seed,
         }
     }

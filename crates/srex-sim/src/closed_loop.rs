@@ -38,9 +38,14 @@ pub struct RunResult {
 }
 
 impl RunResult {
-    /// A run is stable when the controller never faulted and the metrics are finite.
+    /// A run is stable when [`RunResult::stability`] found no failed condition.
     pub fn stable(&self) -> bool {
-        self.fault.is_none() && self.metrics.rms_error_rad.is_finite() && self.metrics.rms_torque_nm.is_finite()
+        self.stability().is_stable()
+    }
+
+    /// The stability verdict with every failed condition ([`crate::Stability::assess`]).
+    pub fn stability(&self) -> crate::Stability {
+        crate::Stability::assess(self.fault.as_ref().map(|(_, f)| f.as_str()), &self.metrics)
     }
 }
 
@@ -153,7 +158,7 @@ pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, Confi
         rec.push(&Sample { t, q, qd, meas, reference, tau, tau_ex, x_d, x, terms: &terms });
         plant.step(&tau, dt);
     }
-    let metrics = Metrics::of_recording(&rec, 0.0);
+    let metrics = Metrics::of_recording(&rec, &std::array::from_fn(|i| nominal_model.limits()[i].tau_max), 0.0);
     Ok(RunResult { recording: rec, metrics, fault })
 }
 

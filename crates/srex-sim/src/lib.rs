@@ -14,7 +14,7 @@
 //! | joint loads | [`Friction`], [`DisturbanceConfig`], [`Disturbance`], [`JointLoads`] |
 //! | sensors | [`SensorConfig`], [`Sensor`] (yields the core's [`mstfl_core::Measurement`]) |
 //! | tasks | [`Trajectory`] (yields the core's [`mstfl_core::Reference`]), [`TriangleTask`], [`JointSineTask`], [`MinJerk`] |
-//! | recording and metrics | [`Recording`], [`Sample`], [`JOINT_SIGNALS`], [`Metrics`] |
+//! | recording and metrics | [`Recording`], [`Sample`], [`JOINT_SIGNALS`], [`Metrics`], [`Stability`] (why a run is unstable) |
 //!
 //! Every random draw is seeded (ChaCha8) from the run's one master seed, so a run is
 //! bit-for-bit repeatable.
@@ -41,7 +41,12 @@ pub use config::{
 };
 pub use error::ConfigError;
 pub use loads::{AppliedTorques, Disturbance, DisturbanceConfig, Friction, JointLoads};
-pub use metrics::{CHATTER_CUTOFF_HZ, Metrics, butterworth2, chattering_index, lowpass_zero_phase, max_abs, rms_norm, total_variation_rate};
+pub use metrics::{
+    CHATTER_CUTOFF_HZ, Instability, LIMIT_CYCLE_HIGHPASS_HZ, LIMIT_CYCLE_MIN_AMPLITUDE_RAD, LIMIT_CYCLE_MIN_FREQUENCY_HZ, LIMIT_CYCLE_MIN_PERIODICITY, LIMIT_CYCLE_MIN_WINDOW_S,
+    LIMIT_CYCLE_SEGMENTS, MAX_ERROR_BOUND_RAD, Metrics, RMS_ERROR_BOUND_RAD, SATURATION_FRACTION_BOUND, SATURATION_REL_TOL, SETTLING_BAND_RAD, Stability, TRANSIENT_S, butterworth2,
+    chattering_index, chattering_per_joint, is_limit_cycle, limit_cycle, limit_cycle_per_joint, lowpass_zero_phase, max_abs, reaching_active_fraction, rms_norm, saturation_fraction, saturation_fraction_per_joint,
+    settling_time, total_variation_rate, total_variation_rate_per_joint,
+};
 pub use mstfl_core::{Measurement, Output, PAPER_SAMPLE_PERIOD_S};
 pub use plant::Plant;
 pub use rapier_plant::{RapierOptions, RapierPlant};

@@ -15,9 +15,11 @@ use std::sync::Arc;
 /// The metrics of one run (srex-sim `Metrics`): `rms_error_rad` (joint RMS error norm, rad),
 /// `rms_error_cartesian_m` (m), `max_error_rad` (rad), `rms_torque_nm` (N·m), `chattering`
 /// (RMS of τ minus its 15 Hz zero-phase low-pass, relative to the RMS torque) and
-/// `torque_tv_per_s` (torque total variation per second, N·m/s).
+/// `torque_tv_per_s` (torque total variation per second, N·m/s), and the scalars and per-joint
+/// lists of the srex-sim metrics docs (`chattering_max_nm`, `saturation_fraction`,
+/// `reaching_active_fraction`, `settling_time_s`, `chattering_per_joint_nm`, …); `as_dict` has them all.
 #[pyclass(name = "Metrics", module = "mstfl", from_py_object, frozen)]
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct PyMetrics(pub Metrics);
 
 /// A serialisable Rust value as the Python dict `json.loads(serde_json::to_string(v))`, so
@@ -28,7 +30,7 @@ pub fn to_py_dict<'py>(py: Python<'py>, v: &impl serde::Serialize) -> PyResult<B
 }
 
 macro_rules! metric_getters {
-    ([$($name:ident),*] $($extra:item)*) => {
+    ([$($name:ident),*] [$($list:ident),*] $($extra:item)*) => {
         #[pymethods]
         impl PyMetrics {
             $(
@@ -37,13 +39,22 @@ macro_rules! metric_getters {
                     self.0.$name
                 }
             )*
+            $(
+                #[getter]
+                fn $list(&self) -> Vec<f64> {
+                    self.0.$list.clone()
+                }
+            )*
             $($extra)*
         }
     };
 }
 
 metric_getters! {
-    [rms_error_rad, rms_error_cartesian_m, max_error_rad, rms_torque_nm, chattering, torque_tv_per_s]
+    [rms_error_rad, rms_error_cartesian_m, max_error_rad, rms_torque_nm, chattering, torque_tv_per_s, chattering_max_nm, chattering_max_rel, saturation_fraction,
+     reaching_active_fraction, settling_time_s, rms_error_steady_rad, max_error_steady_rad, saturation_fraction_steady]
+    [chattering_per_joint_nm, chattering_per_joint_rel, torque_tv_per_joint_per_s, saturation_fraction_per_joint, oscillation_amplitude_rad, oscillation_periodicity,
+     oscillation_period_s]
     /// The metrics as a dict (the keys of `metrics.json`).
     fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         to_py_dict(py, &self.0)
@@ -170,17 +181,23 @@ impl PyRunResult {
     /// Metrics over the whole run.
     #[getter]
     fn metrics(&self) -> PyMetrics {
-        PyMetrics(self.0.metrics)
+        PyMetrics(self.0.metrics.clone())
     }
     /// The first controller fault as (time s, message), or None.
     #[getter]
     fn fault(&self) -> Option<(f64, String)> {
         self.0.fault.clone()
     }
-    /// No controller fault and finite metrics.
+    /// Stable by srex-sim's `Stability`: no fault, finite, errors and saturation within bounds,
+    /// no limit cycle.
     #[getter]
     fn stable(&self) -> bool {
         self.0.stable()
+    }
+    /// Why the run is not stable, one sentence per failed condition (empty when stable).
+    #[getter]
+    fn unstable_reasons(&self) -> Vec<String> {
+        self.0.stability().describe()
     }
     /// Run metadata (controller, gains, subject, plant, task, seed, sample period, extra) as a dict.
     #[getter]
