@@ -13,7 +13,7 @@
 //! The Pareto check: no sweep point has both RMS error and chattering index `≤` MSTFLTDC's
 //! ([`Reproduction::dominated_by`]).
 
-use crate::plots::{PlotError, ScatterPoint, run_figures, scatter_plot};
+use crate::plots::{DESIRED, MEASURED, Marker, PALETTE, PlotError, ScatterGroup, ScatterPoint, run_figures, scatter_groups, torque_overlay};
 use crate::{LogError, McapOptions, write_csv_file, write_mcap_file};
 use mstfl_core::StsmcGains;
 use serde::Serialize;
@@ -400,13 +400,20 @@ fn log_err(path: &Path) -> impl FnOnce(LogError) -> WriteError + '_ {
     move |e| WriteError { path: path.to_path_buf(), message: e.to_string() }
 }
 
+fn highlight(r: &Row, label: &str) -> ScatterPoint {
+    ScatterPoint { x: r.metrics.rms_error_rad, y: r.metrics.chattering, label: label.into() }
+}
+
 fn plot_err(path: &Path) -> impl FnOnce(PlotError) -> WriteError + '_ {
     move |e| WriteError { path: path.to_path_buf(), message: e.0 }
 }
 
 /// Per-run MCAP and CSV logs `<dir>/<stem>.{mcap,csv}` and the figures of every kept run
-/// into `<dir>/figures/<stem>_<figure>.png` ([`crate::RUN_FIGURES`]), plus the STSMC Pareto
-/// plot per subject and the TDE noise trade-off, with `stem = <subject>_<controller>_<gains>`.
+/// into `<dir>/figures/<stem>_<figure>.png` ([`crate::RUN_FIGURES`] and
+/// [`crate::plots::RUN_FIGURES_EXTRA`]), with `stem = <subject>_<controller>_<gains>`; per subject
+/// the STSMC Pareto plot with MSTFLTDC and TDC marked (`<subject>_stsmc_pareto.png`) and the
+/// MSTFLTDC-vs-tuned-STSMC torque overlay (`<subject>_torque_mstfltdc_vs_stsmc.png`); and the
+/// TDE noise trade-off (`A_tde_noise_tradeoff.png`).
 pub fn write_files(rep: &Reproduction, out: &Path) -> Result<(), WriteError> {
     let fig = out.join("figures");
     for (i, run) in &rep.runs {
@@ -426,49 +433,65 @@ pub fn write_files(rep: &Reproduction, out: &Path) -> Result<(), WriteError> {
     };
     for subj in subjects {
         let Some(m) = rep.row(subj, "MSTFLTDC", "paper") else { continue };
-        let pts: Vec<ScatterPoint> = rep
-            .rows
-            .iter()
-            .filter(|r| r.subject == subj && r.gains == "sweep" && r.stable)
-            .map(|r| ScatterPoint { x: r.metrics.rms_error_rad, y: r.metrics.chattering, label: format!("{:.0}/{:.0}", r.lambda1.unwrap_or(0.0), r.lambda2.unwrap_or(0.0)) })
-            .collect();
-        let hl = ScatterPoint { x: m.metrics.rms_error_rad, y: m.metrics.chattering, label: "MSTFLTDC (Table 1)".into() };
+        let sweep = |stable: bool| -> Vec<ScatterPoint> {
+            rep.rows
+                .iter()
+                .filter(|r| r.subject == subj && r.gains == "sweep" && r.stable == stable)
+                .map(|r| ScatterPoint { x: r.metrics.rms_error_rad, y: r.metrics.chattering, label: format!("{:.0}/{:.0}", r.lambda1.unwrap_or(0.0), r.lambda2.unwrap_or(0.0)) })
+                .collect()
+        };
+        let n_unstable = sweep(false).len();
+        let mut groups = vec![ScatterGroup {
+            legend: format!("STSMC sweep, stable (λ₁/λ₂){}", if n_unstable > 0 { format!("; {n_unstable} unstable not shown") } else { String::new() }),
+            points: sweep(true),
+            color: MEASURED,
+            marker: Marker::Dot,
+        }];
+        groups.push(ScatterGroup { legend: "MSTFLTDC (Table 1)".into(), points: vec![highlight(m, "MSTFLTDC (Table 1)")], color: DESIRED, marker: Marker::Star });
+        if let Some(t) = rep.row(subj, "TDC", "tuned") {
+            groups.push(ScatterGroup { legend: "TDC (PD ω = 20 rad/s)".into(), points: vec![highlight(t, "TDC")], color: PALETTE[2], marker: Marker::Square });
+        }
         let path = fig.join(format!("{subj}_stsmc_pareto.png"));
-        scatter_plot(
-            &path,
-            &format!("STSMC gain sweep (labels λ₁/λ₂) vs MSTFLTDC, subject {subj}"),
-            "joint RMS error (rad)",
-            "chattering index",
-            &pts,
-            Some(&hl),
-            true,
-            true,
-        )
-        .map_err(plot_err(&path))?;
+        scatter_groups(&path, &format!("STSMC gain sweep vs MSTFLTDC and TDC, subject {subj}"), "joint RMS error (rad)", "chattering index", &groups, true, true).map_err(plot_err(&path))?;
+        // Torque overlay, MSTFLTDC against tuned STSMC (paper Figs. 8 and 13), 1 s window.
+        let run_of = |controller: &str, gains: &str| rep.runs.iter().find(|(i, _)| rep.rows[*i].subject == subj && rep.rows[*i].controller == controller && rep.rows[*i].gains == gains).map(|(_, r)| r);
+        if let (Some(mr), Some(sr)) = (run_of("MSTFLTDC", "paper"), run_of("STSMC", "tuned")) {
+            let path = fig.join(format!("{subj}_torque_mstfltdc_vs_stsmc.png"));
+            let t_end = mr.recording.t.last().copied().unwrap_or(0.0);
+            let window = (0.5 * t_end - 0.5, 0.5 * t_end + 0.5);
+            torque_overlay(
+                &path,
+                &format!("Torque, MSTFLTDC vs tuned STSMC, subject {subj} (t = {:.1}–{:.1} s)", window.0, window.1),
+                &[("MSTFLTDC (Table 1)", &mr.recording), ("STSMC (tuned)", &sr.recording)],
+                &[0, 1, 3, 5],
+                Some(window),
+            )
+            .map_err(plot_err(&path))?;
+        }
     }
     // TDE noise trade-off: error vs chattering, points labelled "σ, cut-off".
-    let pts: Vec<ScatterPoint> = rep
-        .noise
-        .iter()
-        .filter(|n| n.stable)
-        .map(|n| ScatterPoint {
-            x: n.rms_error_rad,
-            y: n.chattering,
-            label: format!("σ={} rad/s, {}", n.velocity_noise_std, if n.tde_cutoff_hz == 0.0 { "no LP".into() } else { format!("LP {} Hz", n.tde_cutoff_hz) }),
-        })
-        .collect();
-    let tuned = rep.row("A", "STSMC", "tuned").map(|t| ScatterPoint { x: t.metrics.rms_error_rad, y: t.metrics.chattering, label: "tuned STSMC (σ = 0)".into() });
+    let noise = |stable: bool| -> Vec<ScatterPoint> {
+        rep.noise
+            .iter()
+            .filter(|n| n.stable == stable)
+            .map(|n| ScatterPoint {
+                x: n.rms_error_rad,
+                y: n.chattering,
+                label: format!("σ={}, {}", n.velocity_noise_std, if n.tde_cutoff_hz == 0.0 { "no LP".into() } else { format!("LP {} Hz", n.tde_cutoff_hz) }),
+            })
+            .collect()
+    };
+    let n_unstable = noise(false).len();
+    let mut groups = vec![ScatterGroup {
+        legend: format!("MSTFLTDC, velocity noise σ (rad/s) × ĥ low-pass{}", if n_unstable > 0 { format!("; {n_unstable} unstable not shown") } else { String::new() }),
+        points: noise(true),
+        color: MEASURED,
+        marker: Marker::Dot,
+    }];
+    if let Some(t) = rep.row("A", "STSMC", "tuned") {
+        groups.push(ScatterGroup { legend: "tuned STSMC (σ = 0)".into(), points: vec![highlight(t, "tuned STSMC (σ = 0)")], color: DESIRED, marker: Marker::Star });
+    }
     let path = fig.join("A_tde_noise_tradeoff.png");
-    scatter_plot(
-        &path,
-        "MSTFLTDC: velocity noise and the low-pass on ĥ (subject A)",
-        "joint RMS error (rad)",
-        "chattering index",
-        &pts,
-        tuned.as_ref(),
-        true,
-        true,
-    )
-    .map_err(plot_err(&path))?;
+    scatter_groups(&path, "MSTFLTDC: velocity noise and the low-pass on ĥ (subject A)", "joint RMS error (rad)", "chattering index", &groups, true, true).map_err(plot_err(&path))?;
     Ok(())
 }
