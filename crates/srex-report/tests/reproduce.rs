@@ -1,6 +1,6 @@
 //! A short reproduction (2 s of the triangle, a 3 × 3 STSMC sweep, both subjects) asserting
 //! the structure of the results and the comparison the README reports: MSTFLTDC is not
-//! dominated by any STSMC sweep point, the tuned STSMC chatters far more, every run is stable.
+//! dominated by any STSMC sweep point, the tuned STSMC chatters far more, and which runs are stable.
 
 use srex_report::reproduce::{ReproduceOptions, reproduce, run_count};
 
@@ -28,7 +28,19 @@ fn short_reproduction_keeps_the_comparison() {
         assert!(paper.metrics.rms_error_rad > 100.0 * m.metrics.rms_error_rad, "Table 1 gains do not track without TDE");
         assert!(m.metrics.max_error_rad < 3f64.to_radians());
     }
-    assert!(rep.rows.iter().all(|r| r.stable) && rep.noise.iter().all(|n| n.stable), "every run stable");
+    // Stability (srex-sim `Stability`): every run is stable except Table 1's STSMC (no TDE: it
+    // does not track) and CTC (model error), which fail the error bounds only — no fault, no
+    // saturation, no limit cycle.
+    for r in &rep.rows {
+        let poor_tracking = (r.controller == "STSMC" && r.gains == "paper") || r.controller == "CTC";
+        if poor_tracking {
+            assert!(!r.stable, "{} {} {} should fail the error bounds", r.subject, r.controller, r.gains);
+            assert!(r.unstable_reasons.iter().all(|m| m.starts_with("RMS error") || m.starts_with("max error")), "{:?}", r.unstable_reasons);
+        } else {
+            assert!(r.stable && r.unstable_reasons.is_empty(), "{} {} {} unstable: {:?}", r.subject, r.controller, r.gains, r.unstable_reasons);
+        }
+    }
+    assert!(rep.noise.iter().all(|n| n.stable), "every noise-study run stable");
     // The JSON the CLI prints: one object per run with the documented keys.
     let v = serde_json::to_value(&rep.rows).unwrap();
     for key in ["subject", "controller", "gains", "rms_error_rad", "rms_error_cartesian_m", "max_error_rad", "rms_torque_nm", "chattering", "seed"] {

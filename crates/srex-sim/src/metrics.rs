@@ -439,7 +439,7 @@ pub fn reaching_active_fraction<const D: usize>(q: &[SVector<f64, D>]) -> f64 {
     if q.is_empty() {
         return f64::NAN;
     }
-    q.iter().filter(|v| v.iter().any(|x| !((x - 1.0).abs() <= 1e-12))).count() as f64 / q.len() as f64
+    q.iter().filter(|v| v.iter().any(|x| x.is_nan() || (x - 1.0).abs() > 1e-12)).count() as f64 / q.len() as f64
 }
 
 /// `t_k* − t_0` for the first `k*` after which `max_i |e_j,i| ≤ band` for all `j ≥ k*`
@@ -448,7 +448,7 @@ pub fn settling_time<const D: usize>(t: &[f64], e: &[SVector<f64, D>], band: f64
     if e.is_empty() || t.len() != e.len() {
         return f64::NAN;
     }
-    match e.iter().rposition(|v| !(v.amax() <= band)) {
+    match e.iter().rposition(|v| v.iter().any(|x| x.is_nan()) || v.amax() > band) {
         None => 0.0,
         Some(k) if k + 1 == e.len() => f64::NAN,
         Some(k) => t[k + 1] - t[0],
