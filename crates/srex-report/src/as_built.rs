@@ -23,7 +23,7 @@
 
 use srex_model::Subject;
 use srex_sim::{
-    CHATTER_CUTOFF_HZ, ConfigError, ControllerSetup, ControllerSpec, Metrics, NominalSpec, PlantKind, Profile, RunConfig, RunResult, TruthConfig, lowpass_zero_phase, run_many,
+    ConfigError, ControllerSetup, ControllerSpec, Metrics, NominalSpec, PlantKind, Profile, RunConfig, RunResult, TruthConfig, run_many,
 };
 use mstfl_core::{MstflGains, PdGains, PidGains, StsmcGains, TdeVelocity};
 use nalgebra::SVector;
@@ -40,47 +40,26 @@ pub const CHATTER_BUDGET: f64 = 0.05;
 /// Task speeds of the main table (× the paper's 15 s lap).
 pub const SPEEDS: [usize; 3] = [1, 2, 3];
 
-/// Per-joint torque figures of a run that the budgets need.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct TorqueFigures {
-    /// RMS torque per joint, N·m.
-    pub rms_nm: [f64; 7],
-    /// High-pass torque RMS per joint, N·m.
-    pub chatter_nm: [f64; 7],
-    /// `max_i chatter_nm[i] / τ_max,i`.
-    pub chatter_max_rel: f64,
-    /// Fraction of samples with any joint at its torque limit.
-    pub saturation_fraction: f64,
-}
-
 /// The controllers' torque limits `τ_max` (the nominal model's), N·m.
 pub fn tau_max() -> V7 {
     let m = TruthConfig::with_subject(Subject::A).nominal();
     V7::from_fn(|i, _| m.limits()[i].tau_max)
 }
 
-/// The figures of `r` (commanded torque, limits [`tau_max`]).
-pub fn torque_figures(r: &RunResult) -> TorqueFigures {
-    let rec = &r.recording;
-    let lim = tau_max();
-    let n = rec.tau.len().max(1) as f64;
-    let fs = if rec.t.len() > 1 { (rec.t.len() - 1) as f64 / (rec.t[rec.t.len() - 1] - rec.t[0]) } else { 1.0 };
-    let mut rms = [0.0; 7];
-    let mut chat = [0.0; 7];
-    for i in 0..7 {
-        let x: Vec<f64> = rec.tau.iter().map(|t| t[i]).collect();
-        rms[i] = (x.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
-        let lp = lowpass_zero_phase(&x, CHATTER_CUTOFF_HZ, fs);
-        chat[i] = (x.iter().zip(&lp).map(|(a, b)| (a - b) * (a - b)).sum::<f64>() / n).sqrt();
-    }
-    let sat = rec.tau.iter().filter(|t| (0..7).any(|i| t[i].abs() >= lim[i] * (1.0 - 1e-9))).count() as f64 / n;
-    TorqueFigures { rms_nm: rms, chatter_nm: chat, chatter_max_rel: (0..7).map(|i| chat[i] / lim[i]).fold(0.0, f64::max), saturation_fraction: sat }
+/// RMS of the commanded torque per joint, N·m.
+pub fn rms_torque_per_joint(r: &RunResult) -> [f64; 7] {
+    let n = r.recording.tau.len().max(1) as f64;
+    core::array::from_fn(|i| (r.recording.tau.iter().map(|t| t[i] * t[i]).sum::<f64>() / n).sqrt())
 }
 
-/// Whether a run meets the budgets of the module docs.
-pub fn admissible(r: &RunResult, f: &TorqueFigures) -> bool {
+/// Whether a run meets the budgets of the module docs (chattering and saturation from
+/// srex-sim's [`Metrics`]: `chattering_per_joint_nm`, `saturation_fraction`).
+pub fn admissible(r: &RunResult, rms_per_joint: &[f64; 7]) -> bool {
     let lim = tau_max();
-    r.stable() && f.saturation_fraction <= SATURATION_BUDGET && (0..7).all(|i| f.rms_nm[i] <= TORQUE_BUDGET * lim[i] && f.chatter_nm[i] <= CHATTER_BUDGET * lim[i])
+    let m = &r.metrics;
+    r.stable()
+        && m.saturation_fraction <= SATURATION_BUDGET
+        && (0..7).all(|i| rms_per_joint[i] <= TORQUE_BUDGET * lim[i] && m.chattering_per_joint_nm.get(i).is_some_and(|c| *c <= CHATTER_BUDGET * lim[i]))
 }
 
 fn pd(omega: f64) -> PdGains<f64, 7> {
@@ -180,8 +159,8 @@ pub struct SweepPoint {
     /// The run's metrics.
     #[serde(flatten)]
     pub metrics: Metrics,
-    /// Per-joint torque figures.
-    pub torque: TorqueFigures,
+    /// RMS torque per joint, N·m.
+    pub rms_torque_per_joint_nm: [f64; 7],
     /// No fault, finite metrics.
     pub stable: bool,
     /// Within the budgets.
@@ -247,8 +226,9 @@ pub fn tune(opts: &SrexOptions, recommended: ControllerSetup, progress: &(dyn Fn
     let mut out = Vec::with_capacity(grid.len());
     for ((family, setup), r) in grid.iter().zip(run_many(&jobs, &task, opts.threads, &|i, _| progress(grid[i].0))) {
         let r = r?;
-        let f = torque_figures(&r);
-        out.push(SweepPoint { family: (*family).into(), setup: setup.label(), metrics: r.metrics, torque: f, stable: r.stable(), admissible: admissible(&r, &f), setup_value: Some(*setup) });
+        let f = rms_torque_per_joint(&r);
+        let (stable, admissible) = (r.stable(), admissible(&r, &f));
+        out.push(SweepPoint { family: (*family).into(), setup: setup.label(), metrics: r.metrics.clone(), rms_torque_per_joint_nm: f, stable, admissible, setup_value: Some(*setup) });
     }
     Ok(out)
 }
@@ -261,11 +241,11 @@ pub fn tuned<'a>(points: &'a [SweepPoint], family: &str) -> Option<&'a SweepPoin
 /// Baseline points (every family but MSTFLTDC's) that dominate `reference` on (RMS error, per-joint chattering):
 /// both `≤` and one `<`.
 pub fn dominating<'a>(points: &'a [SweepPoint], reference: &SweepPoint) -> Vec<&'a SweepPoint> {
-    let (e, c) = (reference.metrics.rms_error_rad, reference.torque.chatter_max_rel);
+    let (e, c) = (reference.metrics.rms_error_rad, reference.metrics.chattering_max_rel);
     points
         .iter()
         .filter(|p| !p.family.starts_with("MSTFLTDC") && p.stable)
-        .filter(|p| p.metrics.rms_error_rad <= e && p.torque.chatter_max_rel <= c && (p.metrics.rms_error_rad < e || p.torque.chatter_max_rel < c))
+        .filter(|p| p.metrics.rms_error_rad <= e && p.metrics.chattering_max_rel <= c && (p.metrics.rms_error_rad < e || p.metrics.chattering_max_rel < c))
         .collect()
 }
 
@@ -285,8 +265,8 @@ pub struct SrexRow {
     /// The run's metrics.
     #[serde(flatten)]
     pub metrics: Metrics,
-    /// Per-joint torque figures.
-    pub torque: TorqueFigures,
+    /// RMS torque per joint, N·m.
+    pub rms_torque_per_joint_nm: [f64; 7],
     /// No fault, finite metrics.
     pub stable: bool,
     /// `"srex"`.
@@ -351,15 +331,15 @@ pub fn reproduce_srex(opts: &SrexOptions, recommended: ControllerSetup, progress
         }
         for ((name, label, setup), r) in labels.iter().zip(run_many(&jobs, task, opts.threads, &|i, _| progress(jobs[i].controller.name()))) {
             let r = r?;
-            let f = torque_figures(&r);
+            let f = rms_torque_per_joint(&r);
             rows.push(SrexRow {
                 subject: name.clone(),
                 speed: *speed,
                 label: label.clone(),
                 controller: setup.controller.name().into(),
                 setup: setup.label(),
-                metrics: r.metrics,
-                torque: f,
+                metrics: r.metrics.clone(),
+                rms_torque_per_joint_nm: f,
                 stable: r.stable(),
                 profile: Profile::Srex.name().into(),
                 seed: opts.seed,
@@ -400,9 +380,9 @@ pub fn controller_change(opts: &SrexOptions, progress: &(dyn Fn(&str) + Sync)) -
             label: label.into(),
             controller: setup.controller.name().into(),
             setup: setup.label(),
-            torque: torque_figures(&r),
+            rms_torque_per_joint_nm: rms_torque_per_joint(&r),
             stable: r.stable(),
-            metrics: r.metrics,
+            metrics: r.metrics.clone(),
             profile: profile.name().into(),
             seed: opts.seed,
         });
@@ -428,7 +408,7 @@ pub fn srex_table(rep: &SrexReproduction, recommended: &ControllerSetup, elapsed
         let _ = writeln!(
             s,
             "| {} | {}× | {} | {:.5} | {:.4} | {:.3} | {:.4} | {:.1} % | {} |",
-            r.subject, r.speed, r.label, r.metrics.rms_error_rad, r.metrics.max_error_rad, r.metrics.rms_torque_nm, r.torque.chatter_max_rel, 100.0 * r.torque.saturation_fraction, if r.stable { "yes" } else { "NO" }
+            r.subject, r.speed, r.label, r.metrics.rms_error_rad, r.metrics.max_error_rad, r.metrics.rms_torque_nm, r.metrics.chattering_max_rel, 100.0 * r.metrics.saturation_fraction, if r.stable { "yes" } else { "NO" }
         );
     }
     let _ = writeln!(s, "\n### MSTFLTDC against the paper's experiment (1×)\n");
@@ -448,7 +428,7 @@ pub fn srex_table(rep: &SrexReproduction, recommended: &ControllerSetup, elapsed
         let a = rep.sweep.iter().filter(|p| p.family == fam && p.admissible).count();
         match tuned(&rep.sweep, fam) {
             Some(t) => {
-                let _ = writeln!(s, "| {fam} | {n} | {a} | {} | {:.5} | {:.4} |", t.setup, t.metrics.rms_error_rad, t.torque.chatter_max_rel);
+                let _ = writeln!(s, "| {fam} | {n} | {a} | {} | {:.5} | {:.4} |", t.setup, t.metrics.rms_error_rad, t.metrics.chattering_max_rel);
             }
             None => {
                 let _ = writeln!(s, "| {fam} | {n} | {a} | none admissible | – | – |");
@@ -457,16 +437,16 @@ pub fn srex_table(rep: &SrexReproduction, recommended: &ControllerSetup, elapsed
     }
     if let Some(r) = rep.sweep.iter().find(|p| p.family == RECOMMENDED_FAMILY) {
         let dom = dominating(&rep.sweep, r);
-        let _ = writeln!(s, "\nMSTFLTDC recommended in the sweep's setting: ‖e‖ = {:.5} rad, chattering {:.4}; sweep points of other families dominating it on (‖e‖, chattering): {}.", r.metrics.rms_error_rad, r.torque.chatter_max_rel, dom.len());
+        let _ = writeln!(s, "\nMSTFLTDC recommended in the sweep's setting: ‖e‖ = {:.5} rad, chattering {:.4}; sweep points of other families dominating it on (‖e‖, chattering): {}.", r.metrics.rms_error_rad, r.metrics.chattering_max_rel, dom.len());
         for d in dom.iter().take(10) {
-            let _ = writeln!(s, "- {} ({}): ‖e‖ = {:.5}, chattering {:.4}", d.family, d.setup, d.metrics.rms_error_rad, d.torque.chatter_max_rel);
+            let _ = writeln!(s, "- {} ({}): ‖e‖ = {:.5}, chattering {:.4}", d.family, d.setup, d.metrics.rms_error_rad, d.metrics.chattering_max_rel);
         }
     }
     let _ = writeln!(s, "\n### MSTFLTDC's controller change on both profiles (1×, {} plant)\n", opts.plant.name());
     let _ = writeln!(s, "| subject | profile | configuration | setup | ‖e‖_RMS (rad) | max \\|e\\| (rad) | chattering | stable |");
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     for r in &rep.change {
-        let _ = writeln!(s, "| {} | {} | {} | {} | {:.5} | {:.4} | {:.4} | {} |", r.subject, r.profile, r.label, r.setup, r.metrics.rms_error_rad, r.metrics.max_error_rad, r.torque.chatter_max_rel, if r.stable { "yes" } else { "NO" });
+        let _ = writeln!(s, "| {} | {} | {} | {} | {:.5} | {:.4} | {:.4} | {} |", r.subject, r.profile, r.label, r.setup, r.metrics.rms_error_rad, r.metrics.max_error_rad, r.metrics.chattering_max_rel, if r.stable { "yes" } else { "NO" });
     }
     let unstable = rep.rows.iter().filter(|r| !r.stable).count();
     let _ = writeln!(s, "\nUnstable main-table runs: {unstable} of {}. {} sweep points. {elapsed_s:.1} s ({} threads).", rep.rows.len(), rep.sweep.len(), opts.threads);
@@ -499,9 +479,9 @@ pub fn write_srex_files(rep: &SrexReproduction, out: &std::path::Path) -> Result
         .sweep
         .iter()
         .filter(|p| p.stable && p.family != RECOMMENDED_FAMILY)
-        .map(|p| ScatterPoint { x: p.metrics.rms_error_rad, y: p.torque.chatter_max_rel, label: p.family.clone() })
+        .map(|p| ScatterPoint { x: p.metrics.rms_error_rad, y: p.metrics.chattering_max_rel, label: p.family.clone() })
         .collect();
-    let hl = rep.sweep.iter().find(|p| p.family == RECOMMENDED_FAMILY).map(|p| ScatterPoint { x: p.metrics.rms_error_rad, y: p.torque.chatter_max_rel, label: "MSTFLTDC recommended".into() });
+    let hl = rep.sweep.iter().find(|p| p.family == RECOMMENDED_FAMILY).map(|p| ScatterPoint { x: p.metrics.rms_error_rad, y: p.metrics.chattering_max_rel, label: "MSTFLTDC recommended".into() });
     let path = fig.join("srex_pareto.png");
     scatter_plot(&path, "srex profile: every sweep point (subject A, 1×)", "joint RMS error (rad)", "chattering: max_i HP-RMS(τ_i)/τ_max,i", &pts, hl.as_ref(), true, true).map_err(|e| werr(&path, e.0))?;
     Ok(())
@@ -526,8 +506,8 @@ pub struct RobustPoint {
     /// The run's metrics.
     #[serde(flatten)]
     pub metrics: Metrics,
-    /// Per-joint torque figures.
-    pub torque: TorqueFigures,
+    /// RMS torque per joint, N·m.
+    pub rms_torque_per_joint_nm: [f64; 7],
     /// No fault, finite metrics.
     pub stable: bool,
 }
@@ -570,7 +550,7 @@ pub fn robustness(
     let mut out = Vec::new();
     for ((study, x, label), r) in meta.into_iter().zip(run_many(&jobs, &task, opts.threads, &|i, _| progress(jobs[i].controller.name()))) {
         let r = r?;
-        out.push(RobustPoint { study: study.into(), x, label, metrics: r.metrics, torque: torque_figures(&r), stable: r.stable() });
+        out.push(RobustPoint { study: study.into(), x, label, rms_torque_per_joint_nm: rms_torque_per_joint(&r), stable: r.stable(), metrics: r.metrics.clone() });
     }
     Ok(out)
 }

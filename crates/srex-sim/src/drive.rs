@@ -17,14 +17,22 @@
 //!                  i_a  ← i_a + (i_ref − i_a)(1 − e^{−h/τ_i})          (closed PI loop as a lag, sheet §2.2)
 //!                  i_a  ← clamp(i_a, (−V_max − k_e N ω)/R, (V_max − k_e N ω)/R)   (voltage / back-EMF, §2.3)
 //! motor torque     τ_m  = k_t N i_a (1 + r sin(n_p N θ + φ_r)) + N c_g sin(n_p N θ + φ_c)   (§2.4)
-//! lost motion      y    ← clamp(y, δ − w/2, δ + w/2),  δ = θ − q           (play operator, §3.3)
-//! spring           τ_s  = K(y) + c (ω − q̇)                                 (§3.2, piecewise K1/K2/K3)
+//! hysteresis       y    ← clamp(y, δ − w/2, δ + w/2),  δ = θ − q           (play operator, §3.3)
+//!                  φ    = δ + (δ − y) ∈ [δ − w/2, δ + w/2]                  (torsion with the stop operator δ − y)
+//! spring           τ_s  = K(φ) + c (ω − q̇)                                 (§3.2, piecewise K1/K2/K3)
 //! motor side       ω_free = (ω + h (τ_m − τ_s)/J) / (1 + h b / J)           (viscous implicit)
 //!                  F = F_c + (F_s − F_c) exp(−(ω/v_s)²)                     (Stribeck level, §3.4)
 //!                  ω ← 0 if |ω_free| ≤ h F / J, else ω_free − sign(ω_free) h F / J
 //!                  θ ← θ + h ω
 //! link side        receives τ_s (the plant integrates it)
 //! ```
+//!
+//! The hysteresis is the catalogue's: unloading to zero torque leaves a torsion of `+w/2`
+//! after a positive load and `−w/2` after a negative one, so the torque–torsion loop has
+//! width `w` at zero torque and is run clockwise (loading on `K(δ + w/2)`, unloading on
+//! `K(δ − w/2)`, slope `2K` across the band at a reversal): it **dissipates** energy, as
+//! the flexspline's hysteresis loss does. (The play output alone, `K(y)`, would run the
+//! loop anticlockwise and pump energy into the joint.)
 //!
 //! The friction step is an implicit (velocity-level) Coulomb law: when the net torque on the
 //! motor side is below the breakaway level the motor **sticks** exactly (ω = 0), which the
@@ -173,8 +181,8 @@ pub struct DriveConfig<const N: usize> {
     pub cogging_motor_nm: SVector<f64, N>,
     /// Torsional stiffness of the gear. Sheet §3.2 (CSF-17-100, CSF-14-100).
     pub stiffness: Stiffness<N>,
-    /// Total width `w` of the lost-motion (hysteresis) band, rad. Sheet §3.3: 2.9·10⁻⁴
-    /// (1 arcmin) [NOT SOURCED].
+    /// Total width `w` of the hysteresis (lost-motion) band at zero torque, rad. Sheet §3.3:
+    /// 2.9·10⁻⁴ (1 arcmin) [NOT SOURCED].
     pub lost_motion_rad: f64,
     /// Structural damping ratio `ζ` of the gear's torsional mode; `c = 2 ζ √(K1 J_r)` with
     /// `J_r = J J_link / (J + J_link)` (motor side and the link-side diagonal inertia at the
@@ -338,7 +346,7 @@ impl<const N: usize> Drive<N> {
         let tau = SVector::from_fn(|i, _| {
             let delta = self.theta[i] - q[i];
             self.play[i] = self.play[i].max(delta - half).min(delta + half);
-            self.cfg.stiffness.torque(i, self.play[i]) + self.damping[i] * (self.omega[i] - qd[i])
+            self.cfg.stiffness.torque(i, 2.0 * delta - self.play[i]) + self.damping[i] * (self.omega[i] - qd[i])
         });
         self.signals.spring_torque = tau;
         tau
@@ -472,23 +480,50 @@ mod tests {
         assert!((d.signals().current_a[0] - limit).abs() < 1e-12, "{} vs {limit}", d.signals().current_a[0]);
     }
 
-    /// Lost motion: the spring transmits nothing until the torsion exceeds half the band.
+    /// Hysteresis: the catalogue's loop (width `w` at zero torque, residual torsion `±w/2`
+    /// after unloading) and it dissipates: the work done on the spring over a closed torsion
+    /// cycle is positive (`∮ τ dδ > 0`, ≈ `2 K w A` for an amplitude `A ≫ w`).
     #[test]
-    fn lost_motion_band_transmits_nothing_inside() {
+    fn hysteresis_matches_the_catalogue_loop_and_dissipates() {
         let mut cfg = one_joint();
         cfg.lost_motion_rad = 2.9e-4;
         cfg.damping_ratio = 0.0;
         let mut d = lone_drive(cfg);
         d.reset(&SVector::zeros());
         let q = |x: f64| SVector::<f64, 1>::from([x]);
-        assert_eq!(d.spring_torque(&q(-1.0e-4), &q(0.0))[0], 0.0);
-        let t = d.spring_torque(&q(-2.45e-4), &q(0.0))[0];
-        assert!((t - 1e4 * 1.0e-4).abs() < 1e-9, "{t}");
-        // Reversal: the torque stays while the torsion moves back inside the band (hysteresis),
-        // then follows the other edge of the band.
-        assert_eq!(d.spring_torque(&q(-1.0e-4), &q(0.0))[0], t);
-        let t3 = d.spring_torque(&q(1.0e-4), &q(0.0))[0];
-        assert!((t3 - 1e4 * (-1.0e-4 + 1.45e-4)).abs() < 1e-9, "{t3}");
+        // δ = θ − q = −q here (θ = 0). A cycle of amplitude 1 mrad (≫ 3w/2, so each
+        // reversal crosses the band before the torque reaches zero).
+        let mut work = 0.0;
+        let mut prev = (0.0, d.spring_torque(&q(0.0), &q(0.0))[0]);
+        let n = 4000;
+        let a = 1.0e-3;
+        for k in 1..=n {
+            let delta = a * (core::f64::consts::TAU * k as f64 / n as f64).sin();
+            let t = d.spring_torque(&q(-delta), &q(0.0))[0];
+            work += 0.5 * (t + prev.1) * (delta - prev.0);
+            prev = (delta, t);
+        }
+        assert!(work > 0.0, "the loop must dissipate, work {work}");
+        // Loop width at zero torque: after the cycle, unload from +A to the zero-torque torsion.
+        let mut d = lone_drive({
+            let mut c = one_joint();
+            c.lost_motion_rad = 2.9e-4;
+            c.damping_ratio = 0.0;
+            c
+        });
+        d.reset(&SVector::zeros());
+        for k in 0..=100 {
+            d.spring_torque(&q(-a * k as f64 / 100.0), &q(0.0));
+        }
+        let mut zero_at = f64::NAN;
+        for k in (0..=3000).rev() {
+            let delta = a * k as f64 / 3000.0;
+            if d.spring_torque(&q(-delta), &q(0.0))[0] <= 0.0 {
+                zero_at = delta;
+                break;
+            }
+        }
+        assert!((zero_at - 1.45e-4).abs() < 2e-7, "residual torsion at zero torque {zero_at}, expected w/2 = 1.45e-4");
     }
 
     #[test]
