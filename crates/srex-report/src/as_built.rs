@@ -288,6 +288,8 @@ pub struct SrexReproduction {
     /// profile, Table 1 gains in the paper's configuration and in the configuration the
     /// library recommends for that profile's plant.
     pub change: Vec<SrexRow>,
+    /// The robustness study ([`robustness`]) of MSTFLTDC recommended and the tuned baselines.
+    pub robust: Vec<RobustPoint>,
 }
 
 /// The rows of the main table: `(label, setup)`: MSTFLTDC with Table 1 gains in the paper's
@@ -350,7 +352,10 @@ pub fn reproduce_srex(opts: &SrexOptions, recommended: ControllerSetup, progress
         }
     }
     let change = controller_change(opts, progress)?;
-    Ok(SrexReproduction { sweep, rows, runs, change })
+    let robust_setups: Vec<(String, ControllerSetup)> = setups.iter().filter(|(l, _)| !l.contains("paper's configuration") && !l.contains("Table 1)")).cloned().collect();
+    let rec_fn = |c: &RunConfig| srex_sim::recommended_setup(c);
+    let robust = robustness(opts, &robust_setups, Some(&rec_fn), progress)?;
+    Ok(SrexReproduction { sweep, rows, runs, change, robust })
 }
 
 /// MSTFLTDC (Table 1 gains) in the paper's configuration and in [`srex_sim::recommended_setup`]
@@ -448,6 +453,32 @@ pub fn srex_table(rep: &SrexReproduction, recommended: &ControllerSetup, elapsed
     for r in &rep.change {
         let _ = writeln!(s, "| {} | {} | {} | {} | {:.5} | {:.4} | {:.4} | {} |", r.subject, r.profile, r.label, r.setup, r.metrics.rms_error_rad, r.metrics.max_error_rad, r.metrics.chattering_max_rel, if r.stable { "yes" } else { "NO" });
     }
+    for (study, xl) in [("delay", "actuation delay (samples)"), ("encoder", "encoder counts per joint revolution")] {
+        let _ = writeln!(s, "\n### Robustness: {xl} (subject A, 1×, {} plant; ‖e‖_RMS rad / chattering, * = unstable)\n", opts.sweep_plant.name());
+        let mut xs: Vec<f64> = rep.robust.iter().filter(|p| p.study == study).map(|p| p.x).collect();
+        xs.sort_by(f64::total_cmp);
+        xs.dedup();
+        let mut labels: Vec<&str> = Vec::new();
+        for p in rep.robust.iter().filter(|p| p.study == study) {
+            if !labels.contains(&p.label.as_str()) {
+                labels.push(&p.label);
+            }
+        }
+        let _ = write!(s, "| controller |");
+        for x in &xs {
+            let _ = write!(s, " {x} |");
+        }
+        let _ = writeln!(s, "\n|---|{}", "---|".repeat(xs.len()));
+        for l in labels {
+            let _ = write!(s, "| {l} |");
+            for x in &xs {
+                if let Some(p) = rep.robust.iter().find(|p| p.study == study && p.label == l && p.x == *x) {
+                    let _ = write!(s, " {:.4} / {:.3}{} |", p.metrics.rms_error_rad, p.metrics.chattering_max_rel, if p.stable { "" } else { "*" });
+                }
+            }
+            let _ = writeln!(s);
+        }
+    }
     let unstable = rep.rows.iter().filter(|r| !r.stable).count();
     let _ = writeln!(s, "\nUnstable main-table runs: {unstable} of {}. {} sweep points. {elapsed_s:.1} s ({} threads).", rep.rows.len(), rep.sweep.len(), opts.threads);
     s
@@ -460,7 +491,7 @@ pub const RECOMMENDED_FAMILY: &str = "MSTFLTDC recommended";
 /// `<out>/figures/`, and the sweep's error–chattering plane with MSTFLTDC's recommended point
 /// marked (`<out>/figures/srex_pareto.png`).
 pub fn write_srex_files(rep: &SrexReproduction, out: &std::path::Path) -> Result<(), crate::reproduce::WriteError> {
-    use crate::plots::{ScatterPoint, run_figures, scatter_plot};
+    use crate::plots::{DESIRED, Marker, PALETTE, ScatterGroup, ScatterPoint, robustness_figure_marked, run_figures, scatter_groups};
     use crate::{McapOptions, write_csv_file, write_mcap_file};
     let werr = |p: &std::path::Path, m: String| crate::reproduce::WriteError { path: p.to_path_buf(), message: m };
     let fig = out.join("figures");
@@ -475,15 +506,56 @@ pub fn write_srex_files(rep: &SrexReproduction, out: &std::path::Path) -> Result
         write_csv_file(&run.recording, &csv).map_err(|e| werr(&csv, e.to_string()))?;
         run_figures(&run.recording, &fig, &stem, &format!("{}, subject {}, srex profile", r.label, r.subject)).map_err(|e| werr(&fig, e.0))?;
     }
-    let pts: Vec<ScatterPoint> = rep
-        .sweep
-        .iter()
-        .filter(|p| p.stable && p.family != RECOMMENDED_FAMILY)
-        .map(|p| ScatterPoint { x: p.metrics.rms_error_rad, y: p.metrics.chattering_max_rel, label: p.family.clone() })
-        .collect();
-    let hl = rep.sweep.iter().find(|p| p.family == RECOMMENDED_FAMILY).map(|p| ScatterPoint { x: p.metrics.rms_error_rad, y: p.metrics.chattering_max_rel, label: "MSTFLTDC recommended".into() });
+    let mut groups = Vec::new();
+    for (k, fam) in FAMILIES.iter().enumerate() {
+        let points: Vec<ScatterPoint> = rep
+            .sweep
+            .iter()
+            .filter(|p| p.stable && p.family == *fam)
+            .map(|p| ScatterPoint { x: p.metrics.rms_error_rad, y: p.metrics.chattering_max_rel, label: String::new() })
+            .collect();
+        groups.push(ScatterGroup { legend: format!("{fam} ({} stable points)", points.len()), points, color: PALETTE[k % PALETTE.len()], marker: Marker::Dot });
+    }
+    if let Some(p) = rep.sweep.iter().find(|p| p.family == RECOMMENDED_FAMILY) {
+        groups.push(ScatterGroup {
+            legend: "MSTFLTDC, Table 1 gains, recommended configuration".into(),
+            points: vec![ScatterPoint { x: p.metrics.rms_error_rad, y: p.metrics.chattering_max_rel, label: "MSTFLTDC recommended".into() }],
+            color: DESIRED,
+            marker: Marker::Star,
+        });
+    }
     let path = fig.join("srex_pareto.png");
-    scatter_plot(&path, "srex profile: every sweep point (subject A, 1×)", "joint RMS error (rad)", "chattering: max_i HP-RMS(τ_i)/τ_max,i", &pts, hl.as_ref(), true, true).map_err(|e| werr(&path, e.0))?;
+    scatter_groups(&path, "srex profile: tuning sweep, stable points (subject A, 1×)", "joint RMS error (rad)", "chattering: max_i HP-RMS(τ_i) / τ_max,i", &groups, true, true).map_err(|e| werr(&path, e.0))?;
+    for (study, xl, logx) in [("delay", "actuation delay (control periods)", false), ("encoder", "encoder counts per joint revolution", true)] {
+        let mut xs: Vec<f64> = rep.robust.iter().filter(|p| p.study == study).map(|p| p.x).collect();
+        xs.sort_by(f64::total_cmp);
+        xs.dedup();
+        let mut labels: Vec<String> = Vec::new();
+        for p in rep.robust.iter().filter(|p| p.study == study) {
+            if !labels.contains(&p.label) {
+                labels.push(p.label.clone());
+            }
+        }
+        let pick = |l: &str, f: &dyn Fn(&RobustPoint) -> f64| -> (Vec<f64>, Vec<bool>) {
+            xs.iter()
+                .map(|x| rep.robust.iter().find(|p| p.study == study && p.label == l && p.x == *x).map_or((f64::NAN, false), |p| (f(p), !p.stable)))
+                .unzip()
+        };
+        for (metric, yl, f) in [
+            ("error", "joint RMS error (rad)", &(|p: &RobustPoint| p.metrics.rms_error_rad) as &dyn Fn(&RobustPoint) -> f64),
+            ("chattering", "chattering: max_i HP-RMS(τ_i) / τ_max,i", &|p: &RobustPoint| p.metrics.chattering_max_rel),
+        ] {
+            let (series, unstable): (Vec<(&str, Vec<f64>)>, Vec<Vec<bool>>) = labels
+                .iter()
+                .map(|l| {
+                    let (v, u) = pick(l, f);
+                    ((l.as_str(), v), u)
+                })
+                .unzip();
+            let path = fig.join(format!("srex_robustness_{study}_{metric}.png"));
+            robustness_figure_marked(&path, &format!("srex profile: {yl} against {xl} (subject A, 1×)"), xl, yl, &xs, &series, &unstable, logx, true).map_err(|e| werr(&path, e.0))?;
+        }
+    }
     Ok(())
 }
 
