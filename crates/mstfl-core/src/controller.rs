@@ -181,8 +181,8 @@ pub struct Config<T: RealField + Copy, const N: usize> {
     /// How the velocity in [`Measurement::qd`] is obtained, which fixes the command TDE
     /// subtracts: [`TdeVelocity::Sampled`] (default) `v_{k−1−d}`;
     /// [`TdeVelocity::PositionDifference`] `(v_{k−1−d} + v_{k−2−d})/2`. Pairing an
-    /// encoder-differentiated velocity with `v_{k−1−d}` alone leaves the loop marginal for
-    /// `d ≥ 1` (stable only for `μ < 0.016` at `d = 1`, [`crate::check::TdeLoop`]); the
+    /// encoder-differentiated velocity with `v_{k−1−d}` alone leaves an undamped
+    /// alternating mode (`z = −1`) for odd `d` ([`crate::check::TdeLoop`]); the
     /// mean pairing is stable at least for `0 < μ < 2` at every `d` (3 at `d = 0`, 2.24 at `d = 1`).
     pub tde_velocity: TdeVelocity,
     /// Output while a fault is latched.

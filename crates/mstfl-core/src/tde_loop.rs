@@ -44,8 +44,10 @@
 //! (2, 1, 0.618, 0.445 for `d = 0, 1, 2, 3`). With a position-difference velocity and
 //! the mean pairing, `z^{d+2} − (1 − μ)(z + 1)/2 = 0`, stable at least for `0 < μ < 2` at every
 //! `d` (for `|z| ≥ 1`, `|(1 − μ)(z + 1)/2| ≤ |1 − μ| |z| < |z|^{d+2}`); paired with
-//! `v_{k−1−d}` alone it is `z^{d+2} − z + μ(z + 1)/2` for `d ≥ 1`, whose roots `±1` at
-//! `μ = 0` leave almost no stable range. The general case is decided by the
+//! `v_{k−1−d}` alone it is `z^{d+2} − z + μ(z + 1)/2` for `d ≥ 1`: for odd `d` it has the
+//! root `z = −1` for every `μ` (the alternating command is invisible to the averaged
+//! acceleration and kept by the pairing: never asymptotically stable). The general case
+//! is decided by the
 //! Schur–Cohn test ([`schur_stable`]) on the polynomial above.
 //!
 //! # Limitations
@@ -162,9 +164,12 @@ impl<T: RealField + Copy> TdeLoop<T> {
         }
     }
 
-    /// Whether the loop with ratio `μ` is asymptotically stable (Schur–Cohn test).
+    /// Whether the loop with ratio `μ` is asymptotically stable: every root inside the
+    /// circle of radius `1 − √ε` (ε the scalar's machine epsilon; `1.5·10⁻⁸` for `f64`), so
+    /// that a root *on* the unit circle — e.g. the undamped `z = −1` of an encoder velocity
+    /// paired with `v_{k−1−d}` alone for odd `d` — is not called stable by rounding.
     pub fn is_stable(&self, mu: T) -> bool {
-        self.stable_within(mu, T::one())
+        self.stable_within(mu, T::one() - strictness::<T>())
     }
 
     /// Spectral radius (largest root modulus) of the loop with ratio `μ`, by bisection on
@@ -178,7 +183,8 @@ impl<T: RealField + Copy> TdeLoop<T> {
     }
 
     /// The interval `(μ_lo, μ_hi)` of ratios whose spectral radius is `< 1 − margin`
-    /// (`0 ≤ margin < 1`), or `None` if there is none.
+    /// (`0 ≤ margin < 1`; at least the `√ε` of [`TdeLoop::is_stable`]), or `None` if there
+    /// is none.
     ///
     /// Computed by a scan of `(0, 4/a]` (512 points; no loop of the family above is stable
     /// beyond `2/a`) for the first run of points inside, then bisection of both edges to the
@@ -189,7 +195,7 @@ impl<T: RealField + Copy> TdeLoop<T> {
         if !self.is_valid() || !(margin >= T::zero() && margin < T::one()) {
             return None;
         }
-        let r = T::one() - margin;
+        let r = (T::one() - margin).min(T::one() - strictness::<T>());
         let inside = |mu: T| self.stable_within(mu, r);
         const GRID: usize = 512;
         let cap = c::<T>(4.0) / self.filter_gain;
@@ -214,6 +220,11 @@ impl<T: RealField + Copy> TdeLoop<T> {
         let hi = if last == GRID { at(GRID) } else { bisect(at(last), at(last + 1)) };
         Some((lo, hi))
     }
+}
+
+/// `√ε`: the radius slack of [`TdeLoop::is_stable`].
+fn strictness<T: RealField + Copy>() -> T {
+    T::default_epsilon().sqrt()
 }
 
 /// Schur–Cohn (Jury) test: whether every root of `p[0] zⁿ + … + p[n]` lies strictly inside
@@ -265,7 +276,8 @@ pub fn schur_stable_within<T: RealField + Copy>(p: &[T], r: T) -> bool {
 }
 
 /// Largest root modulus of `p[0] zⁿ + … + p[n]` by bisection on [`schur_stable_within`]
-/// between `0` and the Cauchy bound `1 + max |p[i]/p[0]|`, to the scalar's precision;
+/// between `0` and the Cauchy bound `1 + max |p[i]/p[0]|`, to the scalar's precision
+/// (at most 100 halvings);
 /// `+∞` if the test cannot run (see [`schur_stable`]).
 pub fn polynomial_radius<T: RealField + Copy>(p: &[T]) -> T {
     let inf = c::<T>(f64::INFINITY);
@@ -278,7 +290,8 @@ pub fn polynomial_radius<T: RealField + Copy>(p: &[T]) -> T {
     if p.len() == 1 {
         return T::zero();
     }
-    for _ in 0..200 {
+    // 100 halvings: below the f64 resolution of any radius ≥ 1e-30 · bound.
+    for _ in 0..100 {
         let mid = (lo + hi) * c::<T>(0.5);
         if mid == lo || mid == hi {
             break;
