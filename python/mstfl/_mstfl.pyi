@@ -4,7 +4,7 @@
 # array results are float64 ndarrays (_FloatArray).
 
 import os
-from typing import Any, Callable, ClassVar, Generic, Optional, Sequence, TypeVar, Union, final
+from typing import Any, Callable, ClassVar, Generic, Literal, Optional, Sequence, TypeVar, Union, final
 
 from typing_extensions import Self
 
@@ -216,13 +216,24 @@ class SafeTorque:
 
 @final
 class Config:
-    def __new__(cls, limits: Optional[Limits] = None, tde_cutoff_hz: float = 0.0, safe_torque: SafeTorque = ...) -> Config: ...
+    def __new__(
+        cls,
+        limits: Optional[Limits] = None,
+        tde_cutoff_hz: float = 0.0,
+        safe_torque: SafeTorque = ...,
+        actuation_delay_samples: int = 0,
+        tde_velocity: Literal["sampled", "position_difference"] = "sampled",
+    ) -> Config: ...
     @property
     def limits(self) -> Optional[Limits]: ...
     @property
     def tde_cutoff_hz(self) -> float: ...
     @property
     def safe_torque(self) -> SafeTorque: ...
+    @property
+    def actuation_delay_samples(self) -> int: ...
+    @property
+    def tde_velocity(self) -> Literal["sampled", "position_difference"]: ...
 
 @final
 class ConstantInertia:

@@ -234,3 +234,34 @@ def test_gains_accessors():
     np.testing.assert_array_equal(mstfl.PdGains().kp, 100.0)
     with pytest.raises(ValueError, match="rho"):
         mstfl.MstflGains(np.zeros(3), 10, 2, 0.5, 0.5, 15)
+
+
+@pytest.mark.parametrize("delay", [0, 1, 3])
+def test_actuation_delay_pairs_the_delayed_command(m_bar, delay):
+    """h_hat_k = (qd_k - qd_{k-1})/dt - v_{k-1-d}: TDE subtracts the command whose torque acted."""
+    config = mstfl.Config(actuation_delay_samples=delay)
+    assert config.actuation_delay_samples == delay and config.tde_velocity == "sampled"
+    ctl = mstfl.Tdc(mstfl.PdGains(), mstfl.ConstantInertia(m_bar), config)
+    rng = np.random.default_rng(3)
+    q0, z = mstfl.srex_home(), np.zeros(7)
+    qds, vs = [], []
+    for k in range(12):
+        qd = 0.2 * rng.standard_normal(7)
+        ctl.step(q0, qd, q0, z, z, DT)
+        out = ctl.last_output
+        if k > 0:
+            acting = vs[k - 1 - delay] if k - 1 - delay >= 0 else z
+            np.testing.assert_allclose(out.h_hat, (qd - qds[-1]) / DT - acting, rtol=1e-12, atol=1e-9, err_msg=f"step {k}")
+        qds.append(qd)
+        vs.append(out.v)
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [({"actuation_delay_samples": 9}, "actuation_delay_samples"), ({"actuation_delay_samples": -1}, "actuation_delay_samples"), ({"tde_velocity": "tacho"}, "tde_velocity")],
+)
+def test_bad_actuation_delay_raises_gain_error(kwargs, field):
+    with pytest.raises(mstfl.GainError) as e:
+        mstfl.Config(**kwargs)
+    assert isinstance(e.value, ValueError)
+    assert e.value.parameter == field

@@ -116,7 +116,7 @@ fn each_bad_input_field_is_named() {
 #[test]
 fn violating_gains_are_flagged() {
     let ts = mstfl_core::PAPER_SAMPLE_PERIOD_S;
-    let base = GainCheckInput { lambda1: 0.001, lambda2: 1.0, sample_period_s: ts, sigma: 1.0, delta: None, s0: 1.0, w0: 0.0, perturbation: None };
+    let base = GainCheckInput { lambda1: 0.001, lambda2: 1.0, sample_period_s: ts, sigma: 1.0, delta: None, s0: 1.0, w0: 0.0, perturbation: None, tde: None };
     let r = check_gains(&base).unwrap();
     assert!(!r.near.c1.holds && !r.all_hold() && r.near.time_bound.is_none(), "λ₁ < 2σt_s must fail: {r}");
     let r = check_gains(&GainCheckInput { lambda1: 0.01, lambda2: 1e-7, ..base }).unwrap();

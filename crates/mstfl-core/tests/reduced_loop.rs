@@ -39,7 +39,7 @@ fn reduced_loop_converges_within_the_bound() {
         (3.0, 1.0, -1.0, -0.5),
     ];
     for &(l1, l2, s0, w0) in &cases {
-        let input = GainCheckInput { lambda1: l1, lambda2: l2, sample_period_s: ts, sigma, delta: Some(0.5), s0, w0, perturbation: None };
+        let input = GainCheckInput { lambda1: l1, lambda2: l2, sample_period_s: ts, sigma, delta: Some(0.5), s0, w0, perturbation: None, tde: None };
         let r = check_gains(&input).expect("valid input");
         let bound: f64 = r.near.time_bound.expect("conditions hold");
         let band = 1e-3;

@@ -159,7 +159,7 @@ impl PyGainCheckInput {
     #[pyo3(signature = (lambda1=10.0, lambda2=2.0, sample_period_s=mstfl_core::PAPER_SAMPLE_PERIOD_S, sigma=1.0, delta=Some(0.5), s0=1.0, w0=0.0, perturbation=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(lambda1: f64, lambda2: f64, sample_period_s: f64, sigma: f64, delta: Option<f64>, s0: f64, w0: f64, perturbation: Option<PyPerturbationBound>) -> Self {
-        Self(GainCheckInput { lambda1, lambda2, sample_period_s, sigma, delta, s0, w0, perturbation: perturbation.map(|p| p.0) })
+        Self(GainCheckInput { lambda1, lambda2, sample_period_s, sigma, delta, s0, w0, perturbation: perturbation.map(|p| p.0), tde: None })
     }
     /// Table 1 gains, t_s = 1.25 ms, σ = 1, s₀ = 1, w₀ = 0.
     #[staticmethod]

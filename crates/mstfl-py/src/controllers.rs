@@ -108,13 +108,27 @@ pub enum PySafeTorque {
 
 /// Configuration shared by every controller: `limits` (Limits, or None for the defaults of
 /// the controller's joint count), `tde_cutoff_hz` (first-order low-pass on ĥ, Hz; 0 = off,
-/// the default) and `safe_torque` (SafeTorque).
+/// the default), `safe_torque` (SafeTorque), `actuation_delay_samples` (the drive's delay
+/// d in control periods, 0..=8, default 0: TDE subtracts the command v_{k−1−d} that
+/// produced the measured acceleration) and `tde_velocity` ("sampled", the default, or
+/// "position_difference" for an encoder-differentiated velocity: TDE then subtracts
+/// (v_{k−1−d} + v_{k−2−d})/2). Bad values raise GainError naming the field.
 #[pyclass(name = "Config", module = "mstfl", from_py_object, frozen)]
 #[derive(Clone, Copy)]
 pub struct PyConfig {
     limits: Option<PyLimits>,
     tde_cutoff_hz: f64,
     safe_torque: PySafeTorque,
+    actuation_delay_samples: i64,
+    tde_velocity: mstfl_core::TdeVelocity,
+}
+
+/// The `tde_velocity` names of the binding.
+fn tde_velocity_name(v: mstfl_core::TdeVelocity) -> &'static str {
+    match v {
+        mstfl_core::TdeVelocity::Sampled => "sampled",
+        mstfl_core::TdeVelocity::PositionDifference => "position_difference",
+    }
 }
 
 impl PyConfig {
@@ -129,7 +143,10 @@ impl PyConfig {
             PySafeTorque::Zero => SafeTorque::Zero,
             PySafeTorque::HoldGravity => SafeTorque::HoldGravity,
         };
-        let config = Config { limits, tde_cutoff_hz: c.tde_cutoff_hz, safe_torque };
+        // A negative delay cannot reach the core's `usize`: map it past the maximum so the
+        // core's own check names the field.
+        let actuation_delay_samples = usize::try_from(c.actuation_delay_samples).unwrap_or(usize::MAX);
+        let config = Config { limits, tde_cutoff_hz: c.tde_cutoff_hz, safe_torque, actuation_delay_samples, tde_velocity: c.tde_velocity };
         config.validate().map_err(|e| gain_error(py, e))?;
         Ok(config)
     }
@@ -138,9 +155,14 @@ impl PyConfig {
 #[pymethods]
 impl PyConfig {
     #[new]
-    #[pyo3(signature = (limits=None, tde_cutoff_hz=0.0, safe_torque=PySafeTorque::Zero))]
-    fn new(py: Python<'_>, limits: Option<PyLimits>, tde_cutoff_hz: f64, safe_torque: PySafeTorque) -> PyResult<Self> {
-        let c = Self { limits, tde_cutoff_hz, safe_torque };
+    #[pyo3(signature = (limits=None, tde_cutoff_hz=0.0, safe_torque=PySafeTorque::Zero, actuation_delay_samples=0, tde_velocity="sampled"))]
+    fn new(py: Python<'_>, limits: Option<PyLimits>, tde_cutoff_hz: f64, safe_torque: PySafeTorque, actuation_delay_samples: i64, tde_velocity: &str) -> PyResult<Self> {
+        let tde_velocity = match tde_velocity {
+            "sampled" => mstfl_core::TdeVelocity::Sampled,
+            "position_difference" => mstfl_core::TdeVelocity::PositionDifference,
+            _ => return Err(gain_error(py, mstfl_core::GainError { parameter: "tde_velocity", joint: None, reason: "must be \"sampled\" or \"position_difference\"" })),
+        };
+        let c = Self { limits, tde_cutoff_hz, safe_torque, actuation_delay_samples, tde_velocity };
         let n = limits.map_or(1, |l| l.0.n());
         with_n!(py, n, "limits", N => Self::to_n::<N>(py, Some(&c)).map(|_| ()))?;
         Ok(c)
@@ -159,6 +181,16 @@ impl PyConfig {
     #[getter]
     fn safe_torque(&self) -> PySafeTorque {
         self.safe_torque
+    }
+    /// Actuation delay d the TDE compensates, control periods.
+    #[getter]
+    fn actuation_delay_samples(&self) -> i64 {
+        self.actuation_delay_samples
+    }
+    /// "sampled" or "position_difference".
+    #[getter]
+    fn tde_velocity(&self) -> &'static str {
+        tde_velocity_name(self.tde_velocity)
     }
 }
 

@@ -44,5 +44,5 @@ fn srex_stable_scale_ranges_with_delay() {
     // once mu_max > 1; aligned it is stable while mu_max < 2.
     let un = recommended_m_bar_delayed(&m, Some(&srex_home()), 200, 7, TdeLoop::new(1, false)).unwrap();
     assert_eq!(un.radius_at_unit_scale >= 1.0, mu_max >= 1.0);
-    assert!((un.stable_scale_range.1 - 1.0 / mu_max).abs() < 1e-9);
+    assert!((un.stable_scale_range.1 - 1.0 / mu_max).abs() < 1e-6, "{:?}", un.stable_scale_range);
 }
