@@ -192,7 +192,7 @@ impl<T: RealField + Copy> TdeLoop<T> {
     /// the loop has a root at `z = 1`). If the stable set had several pieces only the first
     /// (smallest `μ`) would be reported; for the loops here it is one interval (tested).
     pub fn stable_mu_range(&self, margin: T) -> Option<(T, T)> {
-        if !self.is_valid() || !(margin >= T::zero() && margin < T::one()) {
+        if !(self.is_valid() && margin >= T::zero() && margin < T::one()) {
             return None;
         }
         let r = (T::one() - margin).min(T::one() - strictness::<T>());
