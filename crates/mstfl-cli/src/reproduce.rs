@@ -63,15 +63,15 @@ fn progress_bar(n: usize, prefix: &'static str) -> ProgressBar {
 }
 
 fn run_srex(a: &ReproduceArgs) -> Result<(), String> {
-    use srex_report::as_built::{SrexOptions, reproduce_srex, srex_table, tuning_grid, write_srex_files};
+    use srex_report::as_built::{SrexOptions, reproduce_srex, srex_run_count, srex_table, write_srex_files};
     let mut opts = SrexOptions { seed: a.seed, duration_s: a.duration, ..Default::default() };
     if let Some(t) = a.threads {
         opts.threads = t;
     }
     let out = a.out.join("srex");
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let recommended = srex_sim::recommended_setup(&srex_sim::RunConfig::srex(srex_model::Subject::A, srex_sim::ControllerSpec::mstfltdc_paper(), a.seed)).map_err(|e| format!("recommended configuration: {e}"))?;
-    let n = tuning_grid().len() + 1 + opts.subjects.len() * opts.speeds.len() * 8;
+    let recommended = srex_report::as_built::recommended(a.seed).map_err(|e| format!("recommended configuration: {e}"))?;
+    let n = srex_run_count(&opts);
     let bar = progress_bar(n, "reproduce srex");
     let t0 = std::time::Instant::now();
     let rep = reproduce_srex(&opts, recommended, &|name: &str| {

@@ -71,7 +71,7 @@ fn pd(omega: f64) -> PdGains<f64, 7> {
 /// | family | grid |
 /// |---|---|
 /// | MSTFLTDC | Table 1 gains; M̄ scale {0.1, 0.2, 0.3, 0.5, 0.72, 1.0} × ĥ low-pass {0, 100, 200} Hz × TDE {as printed, aligned} |
-/// | MSTFLTDC tuned gains | ρ {3.2, 10, 20} × λ₁ {10, 40} × λ₂ {2, 100, 1000} (Table 1's δ, α, p) × M̄ scale {0.2, 0.5} × TDE {as printed, aligned} |
+/// | MSTFLTDC tuned gains | ρ {3.2, 10, 20} × λ₁ {10, 40} × λ₂ {2, 100, 1000} (Table 1's δ, α, p) × M̄ scale {0.3, 0.5}, aligned TDE, ĥ low-pass 100 Hz |
 /// | STSMC model-free | ρ {3.2, 10, 20} × λ₁ {10, 40, 150} × λ₂ {2, 100, 1000} × M̄ scale {0.1, 0.2, 0.3} |
 /// | STSMC RNEA | ρ {3.2, 10, 20} × λ₁ {10, 40, 150} × λ₂ {2, 100, 1000} (RNEA nominal, the literature's STSMC) |
 /// | TDC | ω {10, 20, 40} rad/s × M̄ scale {0.1, 0.2, 0.3, 0.5, 0.72} × ĥ low-pass {0, 100} Hz × TDE {as printed, aligned} |
@@ -100,15 +100,14 @@ pub fn tuning_grid() -> Vec<(&'static str, ControllerSetup)> {
             }
         }
     }
-    // MSTFLTDC with its gains tuned like the baselines' (Table 1's δ, α, p kept).
+    // MSTFLTDC with its gains tuned like the baselines' (Table 1's δ, α, p kept), in the
+    // library's aligned TDE with the ĥ low-pass at 100 Hz.
     for rho in [3.2, 10.0, 20.0] {
         for l1 in [10.0, 40.0] {
             for l2 in [2.0, 100.0, 1000.0] {
                 let Ok(gains) = MstflGains::uniform(rho, l1, l2, paper.delta()[0], paper.alpha()[0], paper.p()[0]) else { continue };
-                for scale in [0.2, 0.5] {
-                    for aligned in [false, true] {
-                        g.push(("MSTFLTDC tuned gains", tde(ControllerSpec::Mstfltdc(gains), scale, 0.0, aligned)));
-                    }
+                for scale in [0.3, 0.5] {
+                    g.push(("MSTFLTDC tuned gains", tde(ControllerSpec::Mstfltdc(gains), scale, 100.0, true)));
                 }
             }
         }
@@ -307,6 +306,23 @@ pub fn table_setups(sweep: &[SweepPoint], recommended: ControllerSetup) -> Vec<(
         }
     }
     v
+}
+
+/// Number of runs [`reproduce_srex`] makes with `opts` (for a progress bar): the sweep and
+/// its recommended point, the main table (at most [`FAMILIES`]` + 2` rows per subject and
+/// speed), the controller change (2 profiles × 2 configurations per subject) and the
+/// robustness study.
+pub fn srex_run_count(opts: &SrexOptions) -> usize {
+    let rows = FAMILIES.len() + 2;
+    tuning_grid().len() + 1 + opts.subjects.len() * opts.speeds.len() * rows + opts.subjects.len() * 4 + (rows - 2) * (ROBUST_DELAYS.len() + ROBUST_ENCODER_COUNTS.len())
+}
+
+/// MSTFLTDC's recommended configuration on the `srex` profile (Table 1 gains):
+/// [`srex_sim::recommended_setup`] of `RunConfig::srex(A, MSTFLTDC Table 1, seed)` (the
+/// recommendation does not depend on the subject: it uses the exoskeleton's nominal and true
+/// inertia and the motor side).
+pub fn recommended(seed: u64) -> Result<ControllerSetup, ConfigError> {
+    srex_sim::recommended_setup(&RunConfig::srex(Subject::A, ControllerSpec::mstfltdc_paper(), seed))
 }
 
 /// The whole `srex` reproduction: sweep, then the main table with `recommended` as MSTFLTDC's
