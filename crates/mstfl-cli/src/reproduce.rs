@@ -81,7 +81,7 @@ fn run_srex(a: &ReproduceArgs) -> Result<(), String> {
     .map_err(|e| format!("invalid configuration: {e}"))?;
     bar.finish_and_clear();
     let elapsed = t0.elapsed().as_secs_f64();
-    let json = serde_json::to_string_pretty(&rep.rows).map_err(|e| format!("metrics to JSON: {e}"))?;
+    let json = srex_report::as_built::metrics_json(&rep).map_err(|e| format!("metrics to JSON: {e}"))?;
     let path = out.join("metrics.json");
     std::fs::write(&path, &json).map_err(|e| format!("{}: {e}", path.display()))?;
     let sweep = serde_json::to_string_pretty(&rep.sweep).map_err(|e| format!("sweep to JSON: {e}"))?;

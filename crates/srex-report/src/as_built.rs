@@ -145,6 +145,41 @@ pub fn tuning_grid() -> Vec<(&'static str, ControllerSetup)> {
     g
 }
 
+/// The published tuned setup of each family of [`FAMILIES`] on the `srex` profile: the sweep's
+/// choice ([`tuned`]) written out, so notebooks and Python can run it without the sweep. The
+/// full reproduction test checks that the sweep still picks exactly these (CI).
+///
+/// | family | setup | ‖e‖_RMS (rad), chattering (sweep) |
+/// |---|---|---|
+/// | MSTFLTDC | Table 1 gains, M̄ × 0.5, ĥ low-pass 100 Hz, aligned TDE | 0.02660, 0.0474 |
+/// | MSTFLTDC tuned gains | ρ = 20, λ₁ = 10, λ₂ = 2 (Table 1's δ, α, p), M̄ × 0.5, 100 Hz, aligned | 0.01619, 0.0483 |
+/// | STSMC model-free | ρ = 20, λ₁ = 40, λ₂ = 1000, M̄ × 0.3 | 0.01680, 0.0373 |
+/// | STSMC RNEA | ρ = 20, λ₁ = 10, λ₂ = 100, RNEA | 0.01937, 0.0190 |
+/// | TDC | ω = 40 rad/s, M̄ × 0.3, 100 Hz, aligned | 0.01206, 0.0276 |
+/// | CTC | ω = 60 rad/s, RNEA | 0.01413, 0.0298 |
+/// | PID | 2 × (200, 100, 10), RNEA gravity | 0.01738, 0.0311 |
+pub fn tuned_setup(family: &str) -> Option<ControllerSetup> {
+    let paper = MstflGains::<f64, 7>::paper();
+    let aligned = |c: ControllerSpec, scale: f64| ControllerSetup {
+        controller: c,
+        nominal: NominalSpec::ModelFree { scale },
+        tde_cutoff_hz: 100.0,
+        tde_delay_samples: 1,
+        tde_velocity: TdeVelocity::PositionDifference,
+    };
+    let (kp, ki, kd) = srex_sim::BASELINE_PID;
+    Some(match family {
+        "MSTFLTDC" => aligned(ControllerSpec::Mstfltdc(paper), 0.5),
+        "MSTFLTDC tuned gains" => aligned(ControllerSpec::Mstfltdc(MstflGains::uniform(20.0, 10.0, 2.0, paper.delta()[0], paper.alpha()[0], paper.p()[0]).ok()?), 0.5),
+        "STSMC model-free" => ControllerSetup::with_nominal(ControllerSpec::Stsmc(StsmcGains::uniform(20.0, 40.0, 1000.0).ok()?), NominalSpec::ModelFree { scale: 0.3 }),
+        "STSMC RNEA" => ControllerSetup::with_nominal(ControllerSpec::Stsmc(StsmcGains::uniform(20.0, 10.0, 100.0).ok()?), NominalSpec::Rnea),
+        "TDC" => aligned(ControllerSpec::Tdc(pd(40.0)), 0.3),
+        "CTC" => ControllerSetup::with_nominal(ControllerSpec::Ctc(pd(60.0)), NominalSpec::Rnea),
+        "PID" => ControllerSetup::with_nominal(ControllerSpec::Pid(PidGains::new(V7::repeat(kp * 2.0), V7::repeat(ki * 2.0), V7::repeat(kd * 2.0)).ok()?), NominalSpec::Rnea),
+        _ => return None,
+    })
+}
+
 /// Families of [`tuning_grid`], in table order.
 pub const FAMILIES: [&str; 7] = ["MSTFLTDC", "MSTFLTDC tuned gains", "STSMC model-free", "STSMC RNEA", "TDC", "CTC", "PID"];
 
@@ -409,6 +444,19 @@ pub fn controller_change(opts: &SrexOptions, progress: &(dyn Fn(&str) + Sync)) -
         });
     }
     Ok(out)
+}
+
+/// The `srex` reproduction's `metrics.json`: the main table, the controller change on both
+/// profiles and the robustness study (pretty JSON; `docs/srex-metrics.json` is the
+/// committed one).
+pub fn metrics_json(rep: &SrexReproduction) -> Result<String, serde_json::Error> {
+    #[derive(Serialize)]
+    struct SrexMetrics<'a> {
+        table: &'a [SrexRow],
+        controller_change: &'a [SrexRow],
+        robustness: &'a [RobustPoint],
+    }
+    serde_json::to_string_pretty(&SrexMetrics { table: &rep.rows, controller_change: &rep.change, robustness: &rep.robust })
 }
 
 /// The paper's experimental MSTFLTDC error per subject (Table 2), rad.

@@ -568,7 +568,7 @@ pub fn torques<const N: usize>(rec: &Recording<N>, path: &Path, title: &str) -> 
 }
 
 /// The controller's reaching factor `Q` (term `reaching`, dimensionless, 1 on the surface) and
-/// its TDE estimate `ĥ` (term `h_hat`, N·m), one row per joint: `Q` left, `ĥ` right. A
+/// its TDE estimate `ĥ` (term `h_hat`, rad/s²: the acceleration the nominal does not explain, eq. 17), one row per joint: `Q` left, `ĥ` right. A
 /// recording without these terms draws empty panels.
 pub fn reaching_and_tde<const N: usize>(rec: &Recording<N>, path: &Path, title: &str) -> Result<(), PlotError> {
     register_fonts();
@@ -586,7 +586,7 @@ pub fn reaching_and_tde<const N: usize>(rec: &Recording<N>, path: &Path, title: 
         let lq = [Line { label: "Q".into(), x: &rec.t, y: q.iter().map(|v| v[i]).collect(), color: PALETTE[2], dashed: false }];
         draw_panel(&cells[2 * i], &format!("joint {}: reaching factor Q", i + 1), "time (s)", "Q (-)", &lq, false, 0.1)?;
         let lh = [Line { label: "h_hat".into(), x: &rec.t, y: h.iter().map(|v| v[i]).collect(), color: PALETTE[4], dashed: false }];
-        draw_panel(&cells[2 * i + 1], &format!("joint {}: TDE estimate ĥ", i + 1), "time (s)", "ĥ (N·m)", &lh, false, MIN_SPAN_TORQUE_NM)?;
+        draw_panel(&cells[2 * i + 1], &format!("joint {}: TDE estimate ĥ", i + 1), "time (s)", "ĥ (rad/s²)", &lh, false, MIN_SPAN_TORQUE_NM)?;
     }
     root.present().map_err(err)
 }

@@ -34,3 +34,27 @@ fn full_reproduction_metrics_are_bit_for_bit_the_readme_ones() {
         panic!("metrics.json changed; first differing line: {first:?}");
     }
 }
+
+/// The `srex` reproduction (`mstfl reproduce --profile srex`: tuning sweep, main table,
+/// controller change on both profiles, robustness study) against `docs/srex-metrics.json`,
+/// the README's `srex` table source, and the tuned setups the notebooks and Python use
+/// ([`srex_report::as_built::tuned_setup`]) against the sweep's choice. About 5 minutes in
+/// release on two cores: run it with `cargo test --release -p srex-report --test golden -- --ignored`.
+#[test]
+#[ignore = "full srex reproduction: run with --release -- --ignored"]
+fn srex_reproduction_metrics_are_bit_for_bit_the_docs_ones() {
+    use srex_report::as_built::{FAMILIES, SrexOptions, recommended, reproduce_srex, tuned, tuned_setup};
+    let opts = SrexOptions::default();
+    let rec = recommended(opts.seed).expect("recommended configuration");
+    let rep = reproduce_srex(&opts, rec, &|_| {}).expect("valid options");
+    for fam in FAMILIES {
+        let swept = tuned(&rep.sweep, fam).and_then(|p| p.controller_setup());
+        assert_eq!(swept, tuned_setup(fam), "the published tuned setup of {fam} is not the sweep's choice");
+    }
+    let got = srex_report::as_built::metrics_json(&rep).expect("rows serialise");
+    let want = include_str!("../../../docs/srex-metrics.json");
+    if got != want {
+        let first = got.lines().zip(want.lines()).enumerate().find(|(_, (a, b))| a != b);
+        panic!("srex metrics changed; first differing line: {first:?}");
+    }
+}
