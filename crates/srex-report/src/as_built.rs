@@ -204,6 +204,11 @@ pub struct SweepPoint {
 }
 
 impl SweepPoint {
+    /// A point of `family` for `setup` with its results (for tests and external sweeps).
+    pub fn new(family: &str, setup: &ControllerSetup, metrics: Metrics, rms_torque_per_joint_nm: [f64; 7], stable: bool, admissible: bool) -> Self {
+        Self { family: family.into(), setup: setup.label(), metrics, rms_torque_per_joint_nm, stable, admissible, setup_value: Some(*setup) }
+    }
+
     /// The swept setup.
     pub fn controller_setup(&self) -> Option<ControllerSetup> {
         self.setup_value
@@ -559,6 +564,7 @@ pub fn write_srex_files(rep: &SrexReproduction, out: &std::path::Path) -> Result
     use crate::{McapOptions, write_csv_file, write_mcap_file};
     let werr = |p: &std::path::Path, m: String| crate::reproduce::WriteError { path: p.to_path_buf(), message: m };
     let fig = out.join("figures");
+    std::fs::create_dir_all(&fig).map_err(|e| werr(&fig, e.to_string()))?;
     for (i, run) in &rep.runs {
         let r = &rep.rows[*i];
         let slug: String = r.label.to_lowercase().chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
