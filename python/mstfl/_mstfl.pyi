@@ -88,6 +88,7 @@ __all__ = [
     "DriveConfig",
     "HumanConfig",
     "PROFILES",
+    "TUNED_FAMILIES",
     "Spasticity",
     "Stiffness",
     "StribeckFriction",
@@ -105,6 +106,7 @@ JOINT_SIGNALS: list[str]
 RUN_FIGURES: list[str]
 PAPER_SAMPLE_PERIOD_S: float
 PROFILES: tuple[str, ...]
+TUNED_FAMILIES: tuple[str, ...]
 
 # ---------------------------------------------------------------- gains
 # Per-joint parameters: a number (every joint) or an array-like (n,); n = 1 .. MAX_N, from
@@ -873,6 +875,8 @@ class RunConfig:
     def profile(self) -> str: ...
     def validate(self) -> None: ...
     def replace(self, **changes: object) -> RunConfig: ...
+    def recommended(self) -> RunConfig: ...
+    def with_tuned(self, family: str) -> RunConfig: ...
     def __copy__(self) -> RunConfig: ...
     def __eq__(self, value: object, /) -> bool: ...
     def __ne__(self, value: object, /) -> bool: ...
@@ -889,6 +893,8 @@ class RunConfig:
     timing: Timing
     initial_offset_rad: float
     tde_cutoff_hz: float
+    tde_delay_samples: int
+    tde_velocity: Literal["sampled", "difference"]
     sample_period_s: float
     duration_s: Optional[float]
     seed: int

@@ -284,3 +284,95 @@ def test_ideal_profile_default_results_are_unchanged():
     got = r.metrics.as_dict()
     assert {k: want[k] for k in got} == got
     assert r.metadata["extra"]["profile"] == "ideal"
+
+
+def test_tde_fields_are_attributes_with_checked_values():
+    c = mstfl.RunConfig.srex()
+    assert (c.tde_delay_samples, c.tde_velocity) == (0, "sampled")  # eq. (17) as printed
+    assert {"tde_delay_samples", "tde_velocity"} <= set(mstfl.RunConfig.__dict__)
+    d = c.replace(tde_delay_samples=2, tde_velocity="difference")
+    assert (d.tde_delay_samples, d.tde_velocity) == (2, "difference") and (c.tde_delay_samples, c.tde_velocity) == (0, "sampled")
+    assert d != c and d.replace(tde_delay_samples=0, tde_velocity="sampled") == c
+    d.validate()
+    for bad in ("position difference", "Difference", "", 1):
+        with pytest.raises(mstfl.ConfigError) as ei:
+            c.replace(tde_velocity=bad)
+        assert ei.value.field == "tde_velocity" and isinstance(ei.value, ValueError) and "difference" in str(ei.value)
+    with pytest.raises(ValueError, match="tde_delay_samples"):
+        c.replace(tde_delay_samples=-1)
+    with pytest.raises(TypeError, match="tde_delay_samples"):
+        c.tde_delay_samples = 1.0
+    # The range is srex-sim's (mstfl-core's MAX_ACTUATION_DELAY), checked when the run starts.
+    with pytest.raises(mstfl.ConfigError) as ei:
+        c.replace(tde_delay_samples=1000).validate()
+    assert ei.value.field == "tde_delay_samples"
+
+
+def test_recommended_follows_the_plant():
+    s = mstfl.RunConfig.srex(mstfl.Subject.A, mstfl.ControllerSpec.mstfltdc(), seed=1)
+    r = s.recommended()
+    # The srex plant: one sample of actuation delay and the encoder's backward difference.
+    assert r.tde_delay_samples == 1 and r.tde_velocity == "difference" and r.tde_cutoff_hz == 0.0
+    assert r.nominal.kind == "model_free" and 0.0 < r.nominal.scale < 1.0, r.nominal
+    assert r.controller == s.controller and r.profile == "srex" and s.tde_delay_samples == 0  # a copy
+    assert r.recommended() == r
+    # Two samples of delay: the recommendation compensates them.
+    r2 = s.replace(timing=s.timing.replace(actuation_delay_samples=2)).recommended()
+    assert r2.tde_delay_samples == 2 and r2.nominal.scale != r.nominal.scale
+    # The ideal plant has no delay: TDE stays unshifted, still paired with the encoder difference.
+    ri = mstfl.RunConfig().recommended()
+    assert ri.tde_delay_samples == 0 and ri.tde_velocity == "difference" and ri.nominal.kind == "model_free"
+    # Past mstfl-core's MAX_ACTUATION_DELAY (8) no delayed TDE loop can be built.
+    with pytest.raises(mstfl.ConfigError) as ei:
+        s.replace(timing=mstfl.Timing(actuation_delay_samples=9)).recommended()
+    assert ei.value.field == "nominal"
+
+
+def test_with_tuned_applies_the_published_setup():
+    assert mstfl.TUNED_FAMILIES == ("MSTFLTDC", "MSTFLTDC tuned gains", "STSMC model-free", "STSMC RNEA", "TDC", "CTC", "PID")
+    s = mstfl.RunConfig.srex(seed=3).replace(plant=mstfl.PlantKind.Analytic, duration_s=SHORT)
+    t = s.with_tuned("TDC")
+    assert t.controller.name == "TDC" and t.nominal == mstfl.NominalSpec.model_free(0.3)
+    assert (t.tde_cutoff_hz, t.tde_delay_samples, t.tde_velocity) == (100.0, 1, "difference")
+    np.testing.assert_allclose(t.controller.gains.kp, 1600.0)  # ω = 40 rad/s, critically damped
+    np.testing.assert_allclose(t.controller.gains.kd, 80.0)
+    # Only the controller side changes.
+    assert t.profile == "srex" and (t.seed, t.plant, t.duration_s, t.timing) == (3, s.plant, SHORT, s.timing)
+    st = s.with_tuned("STSMC RNEA")
+    assert st.controller.name == "STSMC" and st.nominal == mstfl.NominalSpec.rnea() and st.tde_delay_samples == 0
+    np.testing.assert_allclose([st.controller.gains.rho, st.controller.gains.lambda1, st.controller.gains.lambda2], [[20.0] * 7, [10.0] * 7, [100.0] * 7])
+    m = s.with_tuned("MSTFLTDC tuned gains")
+    assert m.controller.name == "MSTFLTDC" and m.controller.gains.rho[0] == 20.0 and m.controller.gains.p[0] == mstfl.MstflGains.paper().p[0]
+    for family in mstfl.TUNED_FAMILIES:
+        s.with_tuned(family).validate()
+    for bad in ("tdc", "STSMC", "bogus"):
+        with pytest.raises(ValueError, match="TDC") as ei:
+            s.with_tuned(bad)
+        assert repr(bad) in str(ei.value) or f'"{bad}"' in str(ei.value)
+
+
+@pytest.fixture(scope="module")
+def recommended_result():
+    return mstfl.simulate(srex_cfg().recommended())
+
+
+def test_recommended_srex_run_is_finite_and_matches_the_cli(recommended_result):
+    m = recommended_result.metrics
+    assert recommended_result.stable, recommended_result.unstable_reasons
+    assert all(np.isfinite(v) for v in (m.rms_error_rad, m.rms_torque_nm, m.chattering_max_rel, m.max_error_rad))
+    assert recommended_result.metadata["extra"]["tde_delay_samples"] == 1
+    cli = _cli()
+    if cli is None:
+        pytest.skip("no mstfl binary (set MSTFL_CLI, put it on PATH, or cargo build -p mstfl-cli)")
+    proc = subprocess.run(
+        [cli, "simulate", "--profile", "srex", "--plant", "analytic", "--recommended", "--duration", str(SHORT), "--seed", "1", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr
+    got = json.loads(proc.stdout)
+    # The same recommendation and the same run: equal bit for bit.
+    assert got["rms_error_rad"] == m.rms_error_rad
+    want = m.as_dict()
+    assert {k: got[k] for k in want} == want

@@ -76,6 +76,7 @@ mod _mstfl {
         m.add("PAPER_SAMPLE_PERIOD_S", mstfl_core::PAPER_SAMPLE_PERIOD_S)?;
         let profiles: Vec<&str> = srex_sim::Profile::ALL.iter().map(|p| p.name()).collect();
         m.add("PROFILES", pyo3::types::PyTuple::new(m.py(), profiles)?)?;
+        m.add("TUNED_FAMILIES", pyo3::types::PyTuple::new(m.py(), srex_report::as_built::FAMILIES)?)?;
         Ok(())
     }
 }

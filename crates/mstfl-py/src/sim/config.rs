@@ -14,7 +14,7 @@ use crate::convert::{V7, per_joint};
 use crate::errors::config_error;
 use crate::gains::{PyMstflGains, PyPdGains, PyPidGains, PyStsmcGains};
 use crate::model::PySubject;
-use mstfl_core::{MstflGains, StsmcGains};
+use mstfl_core::{MstflGains, StsmcGains, TdeVelocity};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyInt};
 use srex_model::SrexParams;
@@ -614,9 +614,12 @@ impl PyTiming {
 /// `profile` is "ideal", "srex" or "custom" (the plant-side fields match neither).
 /// Attributes (as in Rust): `controller`, `nominal`, `truth`, `plant`, `substeps`, `friction`,
 /// `disturbance`, `sensor`, `drive` (DriveConfig or None), `human` (HumanConfig or None),
-/// `timing`, `initial_offset_rad`, `tde_cutoff_hz`, `sample_period_s`, `duration_s`, `seed`;
-/// every one is settable, and `replace(**changes)` returns a modified copy. Values are checked
-/// when the run starts (or by `validate()`), with a `ConfigError` naming the field.
+/// `timing`, `initial_offset_rad`, `tde_cutoff_hz`, `tde_delay_samples`, `tde_velocity`,
+/// `sample_period_s`, `duration_s`, `seed`; every one is settable, and `replace(**changes)`
+/// returns a modified copy. Values are checked when the run starts (or by `validate()`), with a
+/// `ConfigError` naming the field. `recommended()` applies the library's recommended TDE
+/// configuration for the plant, `with_tuned(family)` a published tuned setup of the `srex`
+/// profile (`TUNED_FAMILIES`).
 ///
 /// >>> cfg = RunConfig(Subject.B, ControllerSpec.stsmc(), seed=3).replace(duration_s=0.5)
 /// >>> cfg.controller.name, cfg.duration_s, cfg.sample_period_s, cfg.profile
@@ -644,7 +647,8 @@ impl PyRunConfig {
         Self::for_profile_enum(Profile::Ideal, subject, controller, seed)
     }
     /// The srex profile (srex-sim `RunConfig::srex`): the plant-side fields of `paper` replaced
-    /// by the SREx as built; controller-side fields (gains, nominal, tde_cutoff_hz) as in `paper`.
+    /// by the SREx as built; controller-side fields (gains, nominal, tde_cutoff_hz,
+    /// tde_delay_samples, tde_velocity) as in `paper`.
     #[staticmethod]
     #[pyo3(signature = (subject=None, controller=None, seed=1))]
     fn srex(subject: Option<PySubject>, controller: Option<PyControllerSpec>, seed: u64) -> Self {
@@ -812,6 +816,66 @@ impl PyRunConfig {
     fn set_tde_cutoff_hz(&mut self, v: f64) {
         self.0.tde_cutoff_hz = v;
     }
+    /// Actuation delay the controller's TDE compensates, control periods (an int >= 0; 0 =
+    /// eq. 17 as printed, the default). A controller setting, independent of the plant's
+    /// `timing.actuation_delay_samples`; its range is checked when the run starts.
+    #[getter]
+    fn get_tde_delay_samples(&self) -> usize {
+        self.0.tde_delay_samples
+    }
+    #[setter]
+    fn set_tde_delay_samples(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.0.tde_delay_samples = opt_usize(Some(v), "tde_delay_samples", 0)?;
+        Ok(())
+    }
+    /// Velocity estimator the TDE pairs its command with: "sampled" (a sampled q̇, eq. 17 as
+    /// printed, the default) or "difference" (q̇ as the encoder's backward difference; the
+    /// CLI's `--tde-velocity`). Any other value raises `ConfigError` with field "tde_velocity".
+    #[getter]
+    fn get_tde_velocity(&self) -> &'static str {
+        tde_velocity_name(self.0.tde_velocity)
+    }
+    #[setter]
+    fn set_tde_velocity(&mut self, py: Python<'_>, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        let bad = || config_error(py, &ConfigError::new("tde_velocity", format!("must be one of {TDE_VELOCITY_NAMES:?} (got {})", v.repr().map_or_else(|_| "?".into(), |r| r.to_string()))));
+        let name: String = v.extract().map_err(|_| bad())?;
+        self.0.tde_velocity = match name.as_str() {
+            "sampled" => TdeVelocity::Sampled,
+            "difference" => TdeVelocity::PositionDifference,
+            _ => return Err(bad()),
+        };
+        Ok(())
+    }
+    /// A copy with the library's recommended TDE configuration for this plant applied
+    /// (srex-sim `recommended_setup`): TDE aligned with the plant's actuation delay and
+    /// velocity estimator (`tde_delay_samples`, `tde_velocity`), model-free M̄ with the
+    /// smallest scale whose delayed TDE loop converges ten times faster than the outer loop,
+    /// no ĥ low-pass; the controller's gains are kept. The recommendation follows the plant:
+    /// apply it again after changing `timing`, `sensor` or `drive`. Raises `ConfigError`
+    /// (field "nominal") when no scale keeps the loop stable.
+    ///
+    /// >>> r = RunConfig.srex().recommended()
+    /// >>> r.tde_delay_samples, r.tde_velocity, r.nominal.kind, 0.0 < r.nominal.scale < 1.0
+    /// (1, 'difference', 'model_free', True)
+    fn recommended(&self, py: Python<'_>) -> PyResult<Self> {
+        let setup = srex_sim::recommended_setup(&self.0).map_err(|e| config_error(py, &e))?;
+        Ok(Self(setup.apply(self.0)))
+    }
+    /// A copy with the published tuned setup of `family` (one of `TUNED_FAMILIES`, e.g.
+    /// "TDC", "STSMC RNEA", "MSTFLTDC tuned gains") applied: controller and gains, nominal,
+    /// ĥ low-pass and TDE alignment (srex-report `as_built::tuned_setup`); the plant side is
+    /// kept. These setups were tuned on the `srex` profile (subject A, 1× speed, the analytic
+    /// plant) by the documented sweep in srex-report's `as_built` (the admissible point with
+    /// the smallest RMS error within the torque, saturation and chattering budgets); on other
+    /// plants they are a starting point, not a tuning. An unknown family raises `ValueError`
+    /// listing the families.
+    ///
+    /// >>> t = RunConfig.srex().with_tuned("TDC")
+    /// >>> t.controller.name, t.nominal.scale, t.tde_cutoff_hz, t.tde_delay_samples, t.tde_velocity
+    /// ('TDC', 0.3, 100.0, 1, 'difference')
+    fn with_tuned(&self, family: &str) -> PyResult<Self> {
+        Ok(Self(super::as_built::tuned(family)?.apply(self.0)))
+    }
     /// Control period t_s, s (default: the paper's 1.25 ms).
     #[getter]
     fn get_sample_period_s(&self) -> f64 {
@@ -841,6 +905,16 @@ impl PyRunConfig {
     }
 }
 
+/// The `tde_velocity` names of `RunConfig` (the CLI's `--tde-velocity`).
+const TDE_VELOCITY_NAMES: [&str; 2] = ["sampled", "difference"];
+
+fn tde_velocity_name(v: TdeVelocity) -> &'static str {
+    match v {
+        TdeVelocity::Sampled => TDE_VELOCITY_NAMES[0],
+        TdeVelocity::PositionDifference => TDE_VELOCITY_NAMES[1],
+    }
+}
+
 impl PyRunConfig {
     fn for_profile_enum(profile: Profile, subject: Option<PySubject>, controller: Option<PyControllerSpec>, seed: u64) -> Self {
         let spec = controller.map_or_else(ControllerSpec::mstfltdc_paper, |c| c.0);
@@ -849,7 +923,7 @@ impl PyRunConfig {
 }
 
 /// The attributes of `RunConfig`, in Rust's field order.
-pub const FIELDS: [&str; 16] = [
+pub const FIELDS: [&str; 18] = [
     "controller",
     "nominal",
     "truth",
@@ -863,6 +937,8 @@ pub const FIELDS: [&str; 16] = [
     "timing",
     "initial_offset_rad",
     "tde_cutoff_hz",
+    "tde_delay_samples",
+    "tde_velocity",
     "sample_period_s",
     "duration_s",
     "seed",

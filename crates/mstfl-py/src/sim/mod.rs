@@ -1,10 +1,11 @@
 //! Simulation bindings, one module per Rust module they mirror: `config` (srex-sim
 //! `RunConfig` and its parts, `Timing`), `drive` (`DriveConfig`, `Stiffness`,
 //! `StribeckFriction`), `human` (`HumanConfig`, `Tremor`, `Spasticity`), `task` (tasks), `result` (`RunResult`, `Metrics`), `reproduce`
-//! (srex-report's reproduction). `simulate` and `simulate_many` run entirely in Rust with the
-//! GIL released, through srex-sim's `run` / `run_many` (the same runner the reproduction and
-//! the CLI use).
+//! (srex-report's reproduction), `as_built` (srex-report's published tuned setups of the
+//! `srex` profile). `simulate` and `simulate_many` run entirely in Rust with the GIL released,
+//! through srex-sim's `run` / `run_many` (the same runner the reproduction and the CLI use).
 
+pub mod as_built;
 pub mod config;
 pub mod drive;
 pub mod human;
