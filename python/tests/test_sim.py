@@ -45,7 +45,20 @@ def test_result_arrays_and_metrics(result):
     assert m.rms_error_rad == pytest.approx(np.sqrt(np.mean(np.sum(e**2, axis=1))), rel=1e-12)
     assert m.max_error_rad == pytest.approx(np.max(np.abs(e)), rel=1e-12)
     assert m.rms_torque_nm == pytest.approx(np.sqrt(np.mean(np.sum(result.tau**2, axis=1))), rel=1e-12)
-    assert set(m.as_dict()) == {"rms_error_rad", "rms_error_cartesian_m", "max_error_rad", "rms_torque_nm", "chattering", "torque_tv_per_s"}
+    # as_dict holds every metric of srex-sim's Metrics (regression: the per-joint, steady-state
+    # and oscillation metrics were added to Metrics without this list), each equal to its attribute.
+    assert set(m.as_dict()) == {
+        "rms_error_rad", "rms_error_cartesian_m", "max_error_rad", "rms_torque_nm", "chattering", "torque_tv_per_s",
+        "chattering_max_nm", "chattering_max_rel", "chattering_per_joint_nm", "chattering_per_joint_rel", "torque_tv_per_joint_per_s",
+        "saturation_fraction", "saturation_fraction_per_joint", "saturation_fraction_steady", "reaching_active_fraction",
+        "settling_time_s", "rms_error_steady_rad", "max_error_steady_rad",
+        "oscillation_amplitude_rad", "oscillation_period_s", "oscillation_periodicity",
+    }  # fmt: skip
+    # as_dict writes a NaN (no sample after the transient, no oscillation) as None.
+    same = lambda a, b: a == b or (a is None and b != b)  # noqa: E731
+    for k, v in m.as_dict().items():
+        want = getattr(m, k)
+        assert same(v, want) if not isinstance(want, list) else len(v) == len(want) and all(map(same, v, want)), k
     assert result.stable and result.fault is None
     md = result.metadata
     assert md["controller"] == "MSTFLTDC" and md["subject"] == "A" and md["seed"] == 2
