@@ -894,7 +894,7 @@ class RunConfig:
     initial_offset_rad: float
     tde_cutoff_hz: float
     tde_delay_samples: int
-    tde_velocity: Literal["sampled", "difference"]
+    tde_velocity: Literal["sampled", "position_difference"]
     sample_period_s: float
     duration_s: Optional[float]
     seed: int

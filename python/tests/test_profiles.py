@@ -290,14 +290,14 @@ def test_tde_fields_are_attributes_with_checked_values():
     c = mstfl.RunConfig.srex()
     assert (c.tde_delay_samples, c.tde_velocity) == (0, "sampled")  # eq. (17) as printed
     assert {"tde_delay_samples", "tde_velocity"} <= set(mstfl.RunConfig.__dict__)
-    d = c.replace(tde_delay_samples=2, tde_velocity="difference")
-    assert (d.tde_delay_samples, d.tde_velocity) == (2, "difference") and (c.tde_delay_samples, c.tde_velocity) == (0, "sampled")
+    d = c.replace(tde_delay_samples=2, tde_velocity="position_difference")
+    assert (d.tde_delay_samples, d.tde_velocity) == (2, "position_difference") and (c.tde_delay_samples, c.tde_velocity) == (0, "sampled")
     assert d != c and d.replace(tde_delay_samples=0, tde_velocity="sampled") == c
     d.validate()
     for bad in ("position difference", "Difference", "", 1):
         with pytest.raises(mstfl.ConfigError) as ei:
             c.replace(tde_velocity=bad)
-        assert ei.value.field == "tde_velocity" and isinstance(ei.value, ValueError) and "difference" in str(ei.value)
+        assert ei.value.field == "tde_velocity" and isinstance(ei.value, ValueError) and "position_difference" in str(ei.value)
     with pytest.raises(ValueError, match="tde_delay_samples"):
         c.replace(tde_delay_samples=-1)
     with pytest.raises(TypeError, match="tde_delay_samples"):
@@ -312,7 +312,7 @@ def test_recommended_follows_the_plant():
     s = mstfl.RunConfig.srex(mstfl.Subject.A, mstfl.ControllerSpec.mstfltdc(), seed=1)
     r = s.recommended()
     # The srex plant: one sample of actuation delay and the encoder's backward difference.
-    assert r.tde_delay_samples == 1 and r.tde_velocity == "difference" and r.tde_cutoff_hz == 0.0
+    assert r.tde_delay_samples == 1 and r.tde_velocity == "position_difference" and r.tde_cutoff_hz == 0.0
     assert r.nominal.kind == "model_free" and 0.0 < r.nominal.scale < 1.0, r.nominal
     assert r.controller == s.controller and r.profile == "srex" and s.tde_delay_samples == 0  # a copy
     assert r.recommended() == r
@@ -321,7 +321,7 @@ def test_recommended_follows_the_plant():
     assert r2.tde_delay_samples == 2 and r2.nominal.scale != r.nominal.scale
     # The ideal plant has no delay: TDE stays unshifted, still paired with the encoder difference.
     ri = mstfl.RunConfig().recommended()
-    assert ri.tde_delay_samples == 0 and ri.tde_velocity == "difference" and ri.nominal.kind == "model_free"
+    assert ri.tde_delay_samples == 0 and ri.tde_velocity == "position_difference" and ri.nominal.kind == "model_free"
     # Past mstfl-core's MAX_ACTUATION_DELAY (8) no delayed TDE loop can be built.
     with pytest.raises(mstfl.ConfigError) as ei:
         s.replace(timing=mstfl.Timing(actuation_delay_samples=9)).recommended()
@@ -333,7 +333,7 @@ def test_with_tuned_applies_the_published_setup():
     s = mstfl.RunConfig.srex(seed=3).replace(plant=mstfl.PlantKind.Analytic, duration_s=SHORT)
     t = s.with_tuned("TDC")
     assert t.controller.name == "TDC" and t.nominal == mstfl.NominalSpec.model_free(0.3)
-    assert (t.tde_cutoff_hz, t.tde_delay_samples, t.tde_velocity) == (100.0, 1, "difference")
+    assert (t.tde_cutoff_hz, t.tde_delay_samples, t.tde_velocity) == (100.0, 1, "position_difference")
     np.testing.assert_allclose(t.controller.gains.kp, 1600.0)  # ω = 40 rad/s, critically damped
     np.testing.assert_allclose(t.controller.gains.kd, 80.0)
     # Only the controller side changes.

@@ -115,8 +115,8 @@ pub struct SimulateArgs {
     /// Actuation delay the controller's TDE compensates, samples (0 = eq. 17 as printed).
     #[arg(long, default_value_t = 0)]
     tde_delay: usize,
-    /// Velocity estimator the TDE pairs with: sampled (eq. 17 as printed) or difference
-    /// (the encoder's backward difference).
+    /// Velocity estimator the TDE pairs with: sampled (eq. 17 as printed) or
+    /// position-difference (the encoder's backward difference; as in check-gains).
     #[arg(long, default_value = "sampled")]
     tde_velocity: String,
     /// Use the library's recommended TDE configuration for this plant (aligned TDE and the
@@ -222,8 +222,8 @@ pub fn config(a: &SimulateArgs) -> Result<RunConfig, String> {
     cfg.tde_delay_samples = a.tde_delay;
     cfg.tde_velocity = match a.tde_velocity.to_ascii_lowercase().as_str() {
         "sampled" => mstfl_core::TdeVelocity::Sampled,
-        "difference" => mstfl_core::TdeVelocity::PositionDifference,
-        other => return Err(format!("--tde-velocity must be 'sampled' or 'difference' (got '{other}')")),
+        "position-difference" => mstfl_core::TdeVelocity::PositionDifference,
+        other => return Err(format!("--tde-velocity must be 'sampled' or 'position-difference' (got '{other}')")),
     };
     cfg.sample_period_s = a.sample_period;
     cfg.duration_s = a.duration;

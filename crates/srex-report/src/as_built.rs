@@ -476,13 +476,16 @@ pub fn srex_table(rep: &SrexReproduction, recommended: &ControllerSetup, elapsed
     let mut s = String::new();
     let _ = writeln!(s, "## The SREx as built (`srex` profile, {} plant, seed {})\n", opts.plant.name(), opts.seed);
     let _ = writeln!(s, "Plant values: docs/srex-as-built.md. MSTFLTDC's recommended configuration: {}.\n", recommended.label());
-    let _ = writeln!(s, "| subject | speed | controller | ‖e‖_RMS (rad) | max \\|e\\| (rad) | ‖τ‖_RMS (N·m) | chattering (max_i HP-RMS/τ_max) | saturated | stable |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "Columns: joint RMS error over the lap (from the 5° start offset) and after the {} s transient, max error after the transient, settling time into ±{}°, per-joint chattering (worst joint's high-pass torque RMS ÷ its τ_max), fraction of samples at a torque limit, stability (srex-sim's definition).\n", srex_sim::TRANSIENT_S, srex_sim::SETTLING_BAND_RAD.to_degrees());
+    let _ = writeln!(s, "| subject | speed | controller | ‖e‖_RMS (rad) | ‖e‖_RMS after transient | max \\|e\\| after transient (°) | settling (s) | ‖τ‖_RMS (N·m) | chattering | saturated | stable |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &rep.rows {
+        let m = &r.metrics;
+        let settle = if m.settling_time_s.is_finite() { format!("{:.2}", m.settling_time_s) } else { "–".into() };
         let _ = writeln!(
             s,
-            "| {} | {}× | {} | {:.5} | {:.4} | {:.3} | {:.4} | {:.1} % | {} |",
-            r.subject, r.speed, r.label, r.metrics.rms_error_rad, r.metrics.max_error_rad, r.metrics.rms_torque_nm, r.metrics.chattering_max_rel, 100.0 * r.metrics.saturation_fraction, if r.stable { "yes" } else { "NO" }
+            "| {} | {}× | {} | {:.4} | {:.4} | {:.2} | {settle} | {:.2} | {:.4} | {:.1} % | {} |",
+            r.subject, r.speed, r.label, m.rms_error_rad, m.rms_error_steady_rad, m.max_error_steady_rad.to_degrees(), m.rms_torque_nm, m.chattering_max_rel, 100.0 * m.saturation_fraction, if r.stable { "yes" } else { "**NO**" }
         );
     }
     let _ = writeln!(s, "\n### MSTFLTDC against the paper's experiment (1×)\n");
@@ -548,6 +551,18 @@ pub fn srex_table(rep: &SrexReproduction, recommended: &ControllerSetup, elapsed
             let _ = writeln!(s);
         }
     }
+    let _ = writeln!(s, "\n### Targets (MSTFLTDC with Table 1 gains in the recommended configuration)\n");
+    let ok = |b: bool| if b { "met" } else { "MISSED" };
+    let rec_rows: Vec<&SrexRow> = rep.rows.iter().filter(|r| r.label.contains("recommended")).collect();
+    let tuned_rows: Vec<&SrexRow> = rep.rows.iter().filter(|r| r.label.ends_with("(tuned)")).collect();
+    let all_stable = rec_rows.iter().chain(&tuned_rows).all(|r| r.stable);
+    let _ = writeln!(s, "- every run of MSTFLTDC recommended and of the tuned baselines is stable: {} ({} of {} runs); the Table 1 reference rows (MSTFLTDC in the paper's configuration, STSMC with Table 1 gains) are unstable in {} of {} runs", ok(all_stable), rec_rows.iter().chain(&tuned_rows).filter(|r| r.stable).count(), rec_rows.len() + tuned_rows.len(), rep.rows.iter().filter(|r| !r.stable).count(), rep.rows.len() - rec_rows.len() - tuned_rows.len());
+    let worst = rec_rows.iter().filter(|r| r.speed == 1).map(|r| r.metrics.max_error_steady_rad).fold(f64::NEG_INFINITY, f64::max);
+    let _ = writeln!(s, "- MSTFLTDC's max error after the {} s transient at 1× ≤ 3° on both subjects: {} ({:.2}°; over the whole lap the max error is the 5° start offset by construction)", srex_sim::TRANSIENT_S, ok(worst.to_degrees() <= 3.0), worst.to_degrees());
+    if let Some(r) = rep.sweep.iter().find(|p| p.family == RECOMMENDED_FAMILY) {
+        let dom = dominating(&rep.sweep, r).len();
+        let _ = writeln!(s, "- no baseline sweep point dominates MSTFLTDC on (‖e‖_RMS, chattering): {} ({dom} do)", ok(dom == 0));
+    }
     let unstable = rep.rows.iter().filter(|r| !r.stable).count();
     let _ = writeln!(s, "\nUnstable main-table runs: {unstable} of {}. {} sweep points. {elapsed_s:.1} s ({} threads).", rep.rows.len(), rep.sweep.len(), opts.threads);
     s
@@ -595,7 +610,7 @@ pub fn write_srex_files(rep: &SrexReproduction, out: &std::path::Path) -> Result
         });
     }
     let path = fig.join("srex_pareto.png");
-    scatter_groups(&path, "srex profile: tuning sweep, stable points (subject A, 1×)", "joint RMS error (rad)", "chattering: max_i HP-RMS(τ_i) / τ_max,i", &groups, true, true).map_err(|e| werr(&path, e.0))?;
+    scatter_groups(&path, "srex profile: tuning sweep, stable points (subject A, 1×)", "joint RMS error (rad)", "chattering: max_i HP-RMS(τ_i) / τ_max,i", &groups, false, true).map_err(|e| werr(&path, e.0))?;
     for (study, xl, logx) in [("delay", "actuation delay (control periods)", false), ("encoder", "encoder counts per joint revolution", true)] {
         let mut xs: Vec<f64> = rep.robust.iter().filter(|p| p.study == study).map(|p| p.x).collect();
         xs.sort_by(f64::total_cmp);

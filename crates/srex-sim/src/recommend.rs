@@ -93,8 +93,10 @@ pub fn outer_loop_rate(controller: &ControllerSpec) -> f64 {
 ///   (`TdeCheckInput::recommended_scale`);
 /// - no `ĥ` low-pass (it adds lag inside the TDE loop, DESIGN.md §3).
 ///
-/// Errors when no scale keeps the loop stable (naming `nominal`).
+/// Errors when a field of `cfg` is invalid (as [`RunConfig::validate`] names it) or no scale
+/// keeps the loop stable (naming `nominal`).
 pub fn recommended_setup(cfg: &RunConfig) -> Result<ControllerSetup, ConfigError> {
+    cfg.validate_fields()?;
     let (cond, _) = tde_mu_range(cfg);
     let lp = recommended_tde_loop(cfg);
     let none = || ConfigError::new("nominal", "no model-free M̄ scale keeps the delayed TDE loop stable on this plant");
@@ -127,19 +129,31 @@ mod tests {
     use crate::ControllerSpec;
     use srex_model::Subject;
 
+    /// On the srex plant the printed TDE (one period late) is stable only for small scales and
+    /// the recommendation is aligned and inside the aligned loop's stable range; the rigid
+    /// ideal plant's μ range is narrower (no motor-side inertia observed).
     #[test]
-    fn print_mu() {
-        for cfg in [RunConfig::paper(Subject::A, ControllerSpec::mstfltdc_paper(), 1), RunConfig::srex(Subject::A, ControllerSpec::mstfltdc_paper(), 1)] {
-            let (c, m) = tde_mu_range(&cfg);
-            let lp = recommended_tde_loop(&cfg);
-            eprintln!("recommended {:?}", recommended_setup(&cfg).map(|s| s.label()));
-            eprintln!("{} m_bar {:?} mu {:?} best {:?} range {:?} rec {:?}", cfg.profile_name(), m.as_slice(), c.mu_range(), c.best_scale(), c.stable_scale_range(lp, 0.0), c.recommended_scale(lp));
-            for d in 0..4 {
-                for aligned in [false, true] {
-                    let lp = TdeLoop::with_velocity(d, aligned, TdeVelocity::PositionDifference);
-                    eprintln!("  d={d} aligned={aligned}: range {:?} rec {:?}", c.stable_scale_range(lp, 0.0), c.recommended_scale(lp));
-                }
-            }
-        }
+    fn recommendation_follows_the_plant() {
+        let srex = RunConfig::srex(Subject::A, ControllerSpec::mstfltdc_paper(), 1);
+        let ideal = RunConfig::paper(Subject::A, ControllerSpec::mstfltdc_paper(), 1);
+        let (cs, _) = tde_mu_range(&srex);
+        let (ci, _) = tde_mu_range(&ideal);
+        assert!(cs.mu_range().1 > ci.mu_range().1, "the motor side raises μ_max: {:?} vs {:?}", cs.mu_range(), ci.mu_range());
+        let printed = TdeLoop::with_velocity(1, false, TdeVelocity::PositionDifference);
+        let aligned = recommended_tde_loop(&srex);
+        let (_, hi_printed) = cs.stable_scale_range(printed, 0.0).unwrap();
+        let (_, hi_aligned) = cs.stable_scale_range(aligned, 0.0).unwrap();
+        assert!(hi_printed < 0.4 && hi_aligned > 2.0 * hi_printed, "{hi_printed} {hi_aligned}");
+        let rec = recommended_setup(&srex).unwrap();
+        let NominalSpec::ModelFree { scale } = rec.nominal else { panic!("model-free expected") };
+        assert!(scale > 0.0 && scale < hi_aligned);
+        assert_eq!((rec.tde_delay_samples, rec.tde_velocity), (1, TdeVelocity::PositionDifference));
+        // The separation target holds at the recommended scale.
+        let input = cs.check_input(aligned, 1.0, 0.0).unwrap();
+        let target = (-TDE_SEPARATION * 3.2 * srex.sample_period_s).exp();
+        assert!(input.worst_radius(scale) <= target + 1e-9);
+        let mut bad = srex;
+        bad.sample_period_s = f64::NAN;
+        assert_eq!(recommended_setup(&bad).unwrap_err().field, "sample_period_s");
     }
 }

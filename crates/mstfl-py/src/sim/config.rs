@@ -829,8 +829,8 @@ impl PyRunConfig {
         Ok(())
     }
     /// Velocity estimator the TDE pairs its command with: "sampled" (a sampled q̇, eq. 17 as
-    /// printed, the default) or "difference" (q̇ as the encoder's backward difference; the
-    /// CLI's `--tde-velocity`). Any other value raises `ConfigError` with field "tde_velocity".
+    /// printed, the default) or "position_difference" (q̇ as the encoder's backward difference;
+    /// the same names as `mstfl.Config(tde_velocity=...)`). Any other value raises `ConfigError` with field "tde_velocity".
     #[getter]
     fn get_tde_velocity(&self) -> &'static str {
         tde_velocity_name(self.0.tde_velocity)
@@ -841,7 +841,7 @@ impl PyRunConfig {
         let name: String = v.extract().map_err(|_| bad())?;
         self.0.tde_velocity = match name.as_str() {
             "sampled" => TdeVelocity::Sampled,
-            "difference" => TdeVelocity::PositionDifference,
+            "position_difference" => TdeVelocity::PositionDifference,
             _ => return Err(bad()),
         };
         Ok(())
@@ -906,7 +906,7 @@ impl PyRunConfig {
 }
 
 /// The `tde_velocity` names of `RunConfig` (the CLI's `--tde-velocity`).
-const TDE_VELOCITY_NAMES: [&str; 2] = ["sampled", "difference"];
+const TDE_VELOCITY_NAMES: [&str; 2] = ["sampled", "position_difference"];
 
 fn tde_velocity_name(v: TdeVelocity) -> &'static str {
     match v {
