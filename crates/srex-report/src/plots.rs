@@ -312,6 +312,8 @@ pub fn scatter_plot(
 /// Writes a 1400 × 1000 PNG to `path`.
 pub fn scatter_groups(path: &Path, title: &str, x_label: &str, y_label: &str, groups: &[ScatterGroup], log_x: bool, log_y: bool) -> Result<(), PlotError> {
     register_fonts();
+    let log_x = log_x && log_axis_ok(groups.iter().flat_map(|g| g.points.iter().map(|p| p.x)));
+    let log_y = log_y && log_axis_ok(groups.iter().flat_map(|g| g.points.iter().map(|p| p.y)));
     let root = BitMapBackend::new(path, (1400, 1000)).into_drawing_area();
     let area = title_area(&root, title)?;
     let ok = |p: &&ScatterPoint| p.x.is_finite() && p.y.is_finite() && (!log_x || p.x > 0.0) && (!log_y || p.y > 0.0);
@@ -413,6 +415,21 @@ pub fn robustness_figure(path: &Path, title: &str, x_label: &str, y_label: &str,
     robustness_figure_marked(path, title, x_label, y_label, x, series, &[], log_x, log_y)
 }
 
+/// Whether a logarithmic axis over `vals` would show labelled ticks: every finite value
+/// positive and the range at least one decade (plotters labels only the powers of ten on a
+/// log axis, so a narrower range would show no tick label at all; such axes fall back to linear).
+fn log_axis_ok(vals: impl Iterator<Item = f64>) -> bool {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in vals.filter(|v| v.is_finite()) {
+        if v <= 0.0 {
+            return false;
+        }
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    lo.is_finite() && hi / lo >= 10.0
+}
+
 /// [`robustness_figure`] with `unstable[j][k] == true` drawing point `k` of series `j` as a
 /// large hollow ring with a cross ("unstable" in the legend); `unstable` may be shorter than
 /// `series` (missing entries = stable).
@@ -429,6 +446,8 @@ pub fn robustness_figure_marked(
     log_y: bool,
 ) -> Result<(), PlotError> {
     register_fonts();
+    let log_x = log_x && log_axis_ok(x.iter().copied());
+    let log_y = log_y && log_axis_ok(series.iter().flat_map(|(_, y)| y.iter().copied()));
     let root = BitMapBackend::new(path, (1400, 900)).into_drawing_area();
     let area = title_area(&root, title)?;
     let okx = |v: f64| v.is_finite() && (!log_x || v > 0.0);
