@@ -638,7 +638,9 @@ pub fn write_srex_files(rep: &SrexReproduction, out: &std::path::Path) -> Result
                 })
                 .unzip();
             let path = fig.join(format!("srex_robustness_{study}_{metric}.png"));
-            robustness_figure_marked(&path, &format!("srex profile: {yl} against {xl} (subject A, 1×)"), xl, yl, &xs, &series, &unstable, logx, true).map_err(|e| werr(&path, e.0))?;
+            let what = if metric == "error" { "RMS error" } else { "per-joint chattering" };
+            let against = if study == "delay" { "actuation delay" } else { "encoder resolution" };
+            robustness_figure_marked(&path, &format!("srex profile: {what} against {against} (subject A, 1×)"), xl, yl, &xs, &series, &unstable, logx, true).map_err(|e| werr(&path, e.0))?;
         }
     }
     Ok(())
