@@ -322,10 +322,11 @@ def test_recommended_follows_the_plant():
     # The ideal plant has no delay: TDE stays unshifted, still paired with the encoder difference.
     ri = mstfl.RunConfig().recommended()
     assert ri.tde_delay_samples == 0 and ri.tde_velocity == "position_difference" and ri.nominal.kind == "model_free"
-    # Past mstfl-core's MAX_ACTUATION_DELAY (8) no delayed TDE loop can be built.
+    # Past the simulator's (and mstfl-core's) largest delay, 8 periods, the plant is invalid:
+    # the recommendation checks its input first and names the field.
     with pytest.raises(mstfl.ConfigError) as ei:
         s.replace(timing=mstfl.Timing(actuation_delay_samples=9)).recommended()
-    assert ei.value.field == "nominal"
+    assert ei.value.field == "timing.actuation_delay_samples"
 
 
 def test_with_tuned_applies_the_published_setup():

@@ -856,7 +856,7 @@ impl PyRunConfig {
     ///
     /// >>> r = RunConfig.srex().recommended()
     /// >>> r.tde_delay_samples, r.tde_velocity, r.nominal.kind, 0.0 < r.nominal.scale < 1.0
-    /// (1, 'difference', 'model_free', True)
+    /// (1, 'position_difference', 'model_free', True)
     fn recommended(&self, py: Python<'_>) -> PyResult<Self> {
         let setup = srex_sim::recommended_setup(&self.0).map_err(|e| config_error(py, &e))?;
         Ok(Self(setup.apply(self.0)))
@@ -872,7 +872,7 @@ impl PyRunConfig {
     ///
     /// >>> t = RunConfig.srex().with_tuned("TDC")
     /// >>> t.controller.name, t.nominal.scale, t.tde_cutoff_hz, t.tde_delay_samples, t.tde_velocity
-    /// ('TDC', 0.3, 100.0, 1, 'difference')
+    /// ('TDC', 0.3, 100.0, 1, 'position_difference')
     fn with_tuned(&self, family: &str) -> PyResult<Self> {
         Ok(Self(super::as_built::tuned(family)?.apply(self.0)))
     }
