@@ -21,6 +21,8 @@ use crate::{AnalyticOptions, AnalyticPlant, AsBuiltPlant, Integrator, Drive, Hum
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::VecDeque;
+use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicBool, Ordering};
 use mstfl_core::{Config, ConstantInertia, Control, Ctc, GainError, Limits, Mstfltdc, Output, Pid, Stsmc, Tdc};
 use nalgebra::{SVector, Vector3};
 use serde_json::json;
@@ -38,6 +40,33 @@ pub struct RunResult {
     pub metrics: Metrics,
     /// The first controller fault, with the time it happened, if any.
     pub fault: Option<(f64, String)>,
+    /// `Some(t)` when the run was stopped before its end (an observer returned
+    /// [`ControlFlow::Break`] or the cancel flag of [`RunOptions`] was set) after the sample
+    /// at `t` (s); the recording and the metrics cover `[0, t]`. `None` for a complete run.
+    pub stopped_at: Option<f64>,
+}
+
+/// What a run does besides the control loop: a per-sample observer (streaming logs, live
+/// statistics), a cancel flag (Ctrl-C, a failed sibling run) and whether samples are kept in
+/// memory. [`run`] is [`run_with`] with the defaults: no observer, no cancel flag, every
+/// sample recorded.
+pub struct RunOptions<'a> {
+    /// Called with every sample, after it is recorded, in time order; returning
+    /// [`ControlFlow::Break`] stops the run after that sample ([`RunResult::stopped_at`]).
+    pub observer: Option<&'a mut (dyn FnMut(&Sample<'_, N>) -> ControlFlow<()> + Send)>,
+    /// Read (relaxed) once per control period; when `true` the run stops after the current
+    /// sample ([`RunResult::stopped_at`]). Setting it is how another thread interrupts a run.
+    pub cancel: Option<&'a AtomicBool>,
+    /// Keep every sample in [`RunResult::recording`] (default `true`). With `false` the
+    /// recording holds no samples and the metrics are NaN: memory stays constant over any
+    /// duration (soak runs), the observer sees every sample.
+    pub record: bool,
+}
+
+impl Default for RunOptions<'_> {
+    fn default() -> Self {
+        Self { observer: None, cancel: None, record: true }
+    }
 }
 
 impl RunResult {
@@ -144,6 +173,11 @@ fn subject_label(s: Option<Subject>) -> String {
 
 /// Runs `cfg` on `task`, checked as by [`RunConfig::validate`]; a configuration error names the field.
 pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, ConfigError> {
+    run_with(cfg, task, RunOptions::default())
+}
+
+/// [`run`] with an observer, a cancel flag and the choice of recording ([`RunOptions`]).
+pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<'_>) -> Result<RunResult, ConfigError> {
     // The fields here; the controller's own checks when it is built below (once).
     cfg.validate_fields()?;
     let duration = cfg.duration_s.unwrap_or_else(|| task.duration());
@@ -179,7 +213,8 @@ pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, Confi
         sample_period_s: cfg.sample_period_s,
         extra,
     };
-    let mut rec = Recording::new(metadata, &Output::<f64, N>::TERM_NAMES, steps);
+    let mut rec = Recording::new(metadata, &Output::<f64, N>::TERM_NAMES, if opts.record { steps } else { 0 });
+    let mut stopped_at = None;
 
     plant.reset(&(r0.q + V7::repeat(cfg.initial_offset_rad)), &r0.qd);
     sensor.reset();
@@ -215,7 +250,15 @@ pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, Confi
         };
         forward_kinematics(&nominal_model, &mut ws, &reference.q);
         let x_d = task.cartesian(t).unwrap_or(ws.tool_pose().translation.vector);
-        rec.push(&Sample { t, q, qd, meas, reference, tau, tau_ex, x_d, x, terms: &terms });
+        let sample = Sample { t, q, qd, meas, reference, tau, tau_ex, x_d, x, terms: &terms };
+        if opts.record {
+            rec.push(&sample);
+        }
+        let observer_stop = opts.observer.as_mut().is_some_and(|f| f(&sample).is_break());
+        if observer_stop || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            stopped_at = Some(t);
+            break;
+        }
         // Actuation delay: the torque computed now takes effect `delay` periods later.
         let applied = if delay == 0 {
             tau
@@ -235,7 +278,7 @@ pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, Confi
         plant.step(&applied, period);
     }
     let metrics = Metrics::of_recording(&rec, &std::array::from_fn(|i| nominal_model.limits()[i].tau_max), 0.0);
-    Ok(RunResult { recording: rec, metrics, fault })
+    Ok(RunResult { recording: rec, metrics, fault, stopped_at })
 }
 
 /// Runs `configs` on `task` on `threads` worker threads (a shared queue: each worker takes the
@@ -249,8 +292,21 @@ pub fn run_many(
     threads: usize,
     progress: &(dyn Fn(usize, &Result<RunResult, ConfigError>) + Sync),
 ) -> Vec<Result<RunResult, ConfigError>> {
+    run_many_with(configs, task, threads, progress, None)
+}
+
+/// [`run_many`] with a cancel flag: when it is set, running runs stop after their current
+/// sample ([`RunResult::stopped_at`]) and runs not yet started are not started (their
+/// slot is an error `"run cancelled before it started"`).
+pub fn run_many_with(
+    configs: &[RunConfig],
+    task: &(dyn Trajectory<N> + Sync),
+    threads: usize,
+    progress: &(dyn Fn(usize, &Result<RunResult, ConfigError>) + Sync),
+    cancel: Option<&AtomicBool>,
+) -> Vec<Result<RunResult, ConfigError>> {
     use std::sync::Mutex;
-    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::atomic::AtomicUsize;
     let next = AtomicUsize::new(0);
     let out: Vec<Mutex<Option<Result<RunResult, ConfigError>>>> = (0..configs.len()).map(|_| Mutex::new(None)).collect();
     let workers = threads.clamp(1, configs.len().max(1));
@@ -260,7 +316,11 @@ pub fn run_many(
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(cfg) = configs.get(i) else { break };
-                    let r = run(cfg, task);
+                    if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                        *out[i].lock().unwrap_or_else(|p| p.into_inner()) = Some(Err(ConfigError::new("", "run cancelled before it started")));
+                        continue;
+                    }
+                    let r = run_with(cfg, task, RunOptions { cancel, ..RunOptions::default() });
                     progress(i, &r);
                     // A poisoned slot can only come from a panic in `progress`; keep the result anyway.
                     *out[i].lock().unwrap_or_else(|p| p.into_inner()) = Some(r);

@@ -8,7 +8,7 @@
 //! | piece | items |
 //! |---|---|
 //! | configuration | [`RunConfig`] (validated by [`RunConfig::validate`], errors [`ConfigError`] name the field), [`ControllerSpec`], [`NominalSpec`], [`PlantKind`], [`RunSeeds`] |
-//! | closed loop | [`run`], [`run_many`], [`RunResult`], [`build_controller`] |
+//! | closed loop | [`run`], [`run_with`] ([`RunOptions`]: observer, cancel, recording), [`run_many`], [`run_many_with`], [`RunResult`], [`build_controller`] |
 //! | plants | [`Plant`], [`RapierPlant`] (rapier3d-f64 multibody), [`AnalyticPlant`] (ABA + RK4/Euler), [`AsBuiltPlant`] (either, with the drive train and the arm on cuffs) |
 //! | the SREx as built | [`Profile`] (`ideal`, `srex`), [`DriveConfig`], [`Drive`], [`HumanConfig`], [`HumanArm`], [`Timing`] (values: `docs/srex-as-built.md`) |
 //! | true model | [`ParameterError`], [`true_model`], [`TruthConfig`] |
@@ -42,7 +42,7 @@ pub use analytic_plant::{AnalyticOptions, AnalyticPlant, Integrator};
 pub use as_built::AsBuiltPlant;
 pub use drive::{Drive, DriveConfig, DriveSignals, Stiffness, StribeckFriction};
 pub use human::{HumanArm, HumanConfig, Spasticity, Tremor};
-pub use closed_loop::{RunResult, build_controller, run, run_many};
+pub use closed_loop::{RunOptions, RunResult, build_controller, run, run_many, run_many_with, run_with};
 pub use config::{
     BASELINE_PD_OMEGA, BASELINE_PID, ControllerSetup, ControllerSpec, DEFAULT_M_BAR_SCALE, MAX_RECORDED_STEPS, MAX_SAMPLE_PERIOD_S, MAX_SUBSTEPS, N, NominalSpec, PlantKind,
     RunConfig, RunSeeds, MAX_ACTUATION_DELAY_SAMPLES, MAX_DRIVE_SUBSTEP_S, Profile, SREX_INITIAL_OFFSET_RAD, SREX_SUBSTEPS, Timing,
