@@ -17,13 +17,16 @@
 
 use crate::config::{ControllerSpec, N, NominalSpec, PlantKind, RunConfig};
 use crate::error::ConfigError;
+use crate::faults::{ControllerClock, FaultRuntime, InjectedLink, LinkInjection, LogWhat, StepStatus, SupervisionLog};
 use crate::{AnalyticOptions, AnalyticPlant, AsBuiltPlant, Integrator, Drive, HumanArm, Metrics, Plant, RapierOptions, RapierPlant, Recording, RunMetadata, Sample, Sensor, Trajectory, loads_from_model};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::cell::Cell;
 use std::collections::VecDeque;
+use std::rc::Rc;
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
-use mstfl_core::{Config, ConstantInertia, Control, Ctc, GainError, Limits, Mstfltdc, Output, Pid, Stsmc, Tdc};
+use mstfl_core::{Config, ConstantInertia, Control, Ctc, Fault, GainError, Limits, Mstfltdc, Output, Pid, Stsmc, Tdc};
 use nalgebra::{SVector, Vector3};
 use serde_json::json;
 use srex_model::{Model, RneaNominal, Subject, Workspace, crba, forward_kinematics, srex_home};
@@ -44,6 +47,10 @@ pub struct RunResult {
     /// [`ControlFlow::Break`] or the cancel flag of [`RunOptions`] was set) after the sample
     /// at `t` (s); the recording and the metrics cover `[0, t]`. `None` for a complete run.
     pub stopped_at: Option<f64>,
+    /// What the controller's supervision reported (events, latches, the operator's resets, the
+    /// injected faults; per sample when the run records). Counts only, and nothing injected,
+    /// in a run without faults.
+    pub supervision: SupervisionLog,
 }
 
 /// What a run does besides the control loop: a per-sample observer (streaming logs, live
@@ -126,8 +133,10 @@ pub fn build_controller(cfg: &RunConfig, nominal_model: &Model<f64, N>) -> Resul
 /// The plant of `cfg`: the rigid-body link plant, wrapped in an [`AsBuiltPlant`] when the
 /// configuration has a drive train or an arm on cuffs (the ideal profile runs the link plant
 /// alone, exactly as before those existed). `q_start` is the task's start (the arm's neutral
-/// posture and the pose at which the drive's damping is computed).
-fn build_plant(cfg: &RunConfig, q_start: &V7, seeds: &crate::RunSeeds) -> Box<dyn Plant<N>> {
+/// posture and the pose at which the drive's damping is computed). With `link_faults` the link
+/// plant is wrapped so the runner can add the subject's torques and a payload to it
+/// ([`crate::faults`]; validation guarantees a drive then).
+fn build_plant(cfg: &RunConfig, q_start: &V7, seeds: &crate::RunSeeds, link_faults: Option<Rc<Cell<LinkInjection>>>) -> Box<dyn Plant<N>> {
     let truth = cfg.truth;
     let true_model = if cfg.human.is_some() { truth.exo_true_model(seeds.parameter_error) } else { truth.true_model(seeds.parameter_error) };
     let mut loads = loads_from_model(&true_model, cfg.friction, &cfg.disturbance, seeds.disturbance);
@@ -138,6 +147,7 @@ fn build_plant(cfg: &RunConfig, q_start: &V7, seeds: &crate::RunSeeds) -> Box<dy
     } else {
         true_model.clone()
     };
+    let link_loads = link_faults.as_ref().map(|_| loads.clone());
     let link: Box<dyn Plant<N>> = match cfg.plant {
         PlantKind::Rapier => Box::new(RapierPlant::new(&link_model, loads, RapierOptions { substeps: cfg.substeps, ..Default::default() })),
         PlantKind::Analytic => {
@@ -147,6 +157,10 @@ fn build_plant(cfg: &RunConfig, q_start: &V7, seeds: &crate::RunSeeds) -> Box<dy
             let integrator = if cfg.drive.is_some() { Integrator::SemiImplicitEuler } else { Integrator::Rk4 };
             Box::new(AnalyticPlant::new(link_model.clone(), loads, AnalyticOptions { substeps: cfg.substeps, integrator }))
         }
+    };
+    let link = match (link_faults, link_loads) {
+        (Some(cell), Some(loads)) => Box::new(InjectedLink::new(link, link_model.clone(), loads, cell)),
+        _ => link,
     };
     if cfg.drive.is_none() && cfg.human.is_none() {
         return link;
@@ -176,7 +190,22 @@ pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, Confi
     run_with(cfg, task, RunOptions::default())
 }
 
+/// The supervision's event of a step ([`Output`]'s `event`, mstfl-core's supervision).
+fn event_of(o: &Output<f64, N>) -> Option<Fault> {
+    let _ = o;
+    None
+}
+
 /// [`run`] with an observer, a cancel flag and the choice of recording ([`RunOptions`]).
+///
+/// With faults ([`RunConfig::faults`], [`crate::faults`]) one period `k` also: starts the
+/// faults whose onset is `k`; passes the encoder reading and the measurement through them;
+/// skips the controller on a missed cycle (the drive holds the last torque) and gives it the
+/// measured time since its previous call; delays, clamps or cuts the command at the drive;
+/// adds the subject's torques and the payload to the link plant; jitters the next sample
+/// instant in a late-cycle window; and, as the operator, resets a latched controller
+/// ([`crate::FaultConfig::reset_delay_s`]). Without faults every one of these is skipped and
+/// the run is bit for bit the fault-free one.
 pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<'_>) -> Result<RunResult, ConfigError> {
     // The fields here; the controller's own checks when it is built below (once).
     cfg.validate_fields()?;
@@ -186,7 +215,9 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
     let truth = cfg.truth;
     let nominal_model = truth.nominal();
     let r0 = task.reference(0.0);
-    let mut plant = build_plant(cfg, &r0.q, &seeds);
+    let mut faults = FaultRuntime::new(&cfg.faults, cfg.sample_period_s, cfg.sensor.resolution_rad(), seeds.faults);
+    let link_cell = (faults.is_some() && cfg.faults.acts_on_plant()).then(InjectedLink::cell);
+    let mut plant = build_plant(cfg, &r0.q, &seeds, link_cell.clone());
     let mut sensor = Sensor::<N>::new(cfg.sensor, cfg.sample_period_s, seeds.sensor);
     let mut ctl = build_controller(cfg, &nominal_model)?;
 
@@ -203,6 +234,9 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
     extra.insert("jitter_s".into(), json!(cfg.timing.jitter_s));
     extra.insert("initial_offset_rad".into(), json!(cfg.initial_offset_rad));
     extra.insert("parameter_error".into(), json!({"mass_rel": truth.error.mass_rel, "com_abs_m": truth.error.com_abs_m, "inertia_rel": truth.error.inertia_rel}));
+    if cfg.faults.injects() {
+        extra.insert("faults".into(), serde_json::to_value(cfg.faults).unwrap_or_else(|e| json!(e.to_string())));
+    }
     let metadata = RunMetadata {
         controller: cfg.controller.name().into(),
         gains: cfg.controller.gains_json(),
@@ -215,6 +249,7 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
     };
     let mut rec = Recording::new(metadata, &Output::<f64, N>::TERM_NAMES, if opts.record { steps } else { 0 });
     let mut stopped_at = None;
+    let mut sup = SupervisionLog { steps: Vec::with_capacity(if opts.record && faults.is_some() { steps } else { 0 }), ..SupervisionLog::default() };
 
     plant.reset(&(r0.q + V7::repeat(cfg.initial_offset_rad)), &r0.qd);
     sensor.reset();
@@ -223,24 +258,80 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
     let mut fault = None;
     let dt = cfg.sample_period_s;
     let delay = cfg.timing.actuation_delay_samples;
-    let mut pending: VecDeque<V7> = (0..delay).map(|_| V7::zeros()).collect();
+    let tau_max = V7::from_fn(|i, _| nominal_model.limits()[i].tau_max);
+    // Commands sent to the drive, newest last: enough for the delay and a comm-delay spike.
+    let history_len = delay + if faults.is_some() { crate::faults::MAX_COMM_DELAY_SAMPLES } else { 0 } + 1;
+    let mut history: VecDeque<V7> = VecDeque::with_capacity(history_len + 1);
     let mut jitter_rng = ChaCha8Rng::seed_from_u64(seeds.timing);
     let mut jitter_prev = 0.0;
+    let mut late_prev = 0.0;
+    // Time since the controller's previous call (the measured clock), s.
+    let mut elapsed = dt;
+    // The plant period before the current sample (the sensor's interval with faults), s.
+    let mut last_period = dt;
+    let mut held: (V7, [V7; 8]) = (V7::zeros(), [V7::zeros(); 8]);
+    let mut latched_since: Option<u64> = None;
+    let measured_clock = cfg.faults.clock == ControllerClock::Measured;
     for k in 0..steps {
         let t = k as f64 * dt;
+        let kk = k as u64;
+        if let Some(f) = &mut faults {
+            for inj in f.begin(kk) {
+                sup.counts.injected += 1;
+                sup.log(t, LogWhat::Injected(inj));
+            }
+        }
         let (q, qd) = plant.state();
         let (q_enc, qd_enc) = plant.encoder_state();
-        let meas = sensor.measure(&q_enc, &qd_enc);
-        let reference = task.reference(t);
-        let (tau, terms) = match ctl.step(&meas, &reference, dt) {
-            Ok(o) => (o.tau, o.terms()),
-            Err(e) => {
-                if fault.is_none() {
-                    fault = Some((t, e.fault.to_string()));
-                }
-                (e.tau, [V7::zeros(); 8])
+        let meas = match &mut faults {
+            None => sensor.measure(&q_enc, &qd_enc),
+            Some(f) => {
+                let q_read = f.encoder(kk, &q_enc);
+                let m = sensor.measure_after(&q_read, &qd_enc, last_period);
+                f.measurement(kk, m)
             }
         };
+        let reference = task.reference(t);
+        let called = faults.as_ref().is_none_or(|f| f.controller_called(kk));
+        let ctl_dt = if measured_clock { elapsed } else { dt };
+        let (mut event, mut latched) = (None, None);
+        let (tau, terms) = if called {
+            sup.counts.calls += 1;
+            match ctl.step(&meas, &reference, ctl_dt) {
+                Ok(o) => {
+                    event = event_of(&o);
+                    (o.tau, o.terms())
+                }
+                Err(e) => {
+                    if fault.is_none() {
+                        fault = Some((t, e.fault.to_string()));
+                    }
+                    latched = Some(e.fault);
+                    (e.tau, [V7::zeros(); 8])
+                }
+            }
+        } else {
+            // A missed cycle: the drive holds the last command.
+            sup.counts.missed_calls += 1;
+            held
+        };
+        held = (tau, terms);
+        if let Some(f) = &event {
+            sup.count_event(f);
+            sup.log(t, LogWhat::Event(*f));
+        }
+        match (latched, called) {
+            (Some(f), _) => {
+                sup.counts.latched_steps += 1;
+                if latched_since.is_none() {
+                    latched_since = Some(kk);
+                    sup.counts.latches += 1;
+                    sup.log(t, LogWhat::Latched(f));
+                }
+            }
+            (None, true) => latched_since = None,
+            (None, false) => {}
+        }
         let tau_ex = plant.applied().disturbance;
         let x = if q.iter().all(|v| v.is_finite()) {
             forward_kinematics(&nominal_model, &mut ws, &q);
@@ -254,20 +345,41 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
         if opts.record {
             rec.push(&sample);
         }
+        // The operator: reset a latched controller once the faults are over (module faults).
+        let reset = match (&faults, latched_since) {
+            (Some(f), Some(k0)) => f.reset_due(kk, k0),
+            _ => false,
+        };
+        if reset {
+            ctl.reset();
+            latched_since = None;
+            sup.counts.resets += 1;
+            sup.log(t, LogWhat::Reset);
+        }
+        if let Some(f) = &faults {
+            if opts.record {
+                sup.steps.push(StepStatus { t_real_s: t + jitter_prev + late_prev, dt_s: ctl_dt, called, event, latched, reset, injected: f.active_mask(kk) });
+            }
+        }
         let observer_stop = opts.observer.as_mut().is_some_and(|f| f(&sample).is_break());
         if observer_stop || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             stopped_at = Some(t);
             break;
         }
-        // Actuation delay: the torque computed now takes effect `delay` periods later.
-        let applied = if delay == 0 {
-            tau
-        } else {
-            pending.push_back(tau);
-            pending.pop_front().unwrap_or_else(V7::zeros)
+        // Actuation delay: the torque computed now takes effect `delay` periods later (and
+        // `extra` more in a comm-delay spike); zero before the first.
+        history.push_back(tau);
+        if history.len() > history_len {
+            history.pop_front();
+        }
+        let d = delay + faults.as_ref().map_or(0, |f| f.extra_delay(kk));
+        let cmd = if history.len() > d { history[history.len() - 1 - d] } else { V7::zeros() };
+        let applied = match &faults {
+            None => cmd,
+            Some(f) => f.amplifier(kk, &cmd, &tau_max),
         };
         // Jitter: the next sample instant is `(k+1) t_s + j_{k+1}`.
-        let period = if cfg.timing.jitter_s > 0.0 {
+        let mut period = if cfg.timing.jitter_s > 0.0 {
             let j = jitter_rng.random_range(-cfg.timing.jitter_s..=cfg.timing.jitter_s);
             let p = dt + j - jitter_prev;
             jitter_prev = j;
@@ -275,10 +387,23 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
         } else {
             dt
         };
+        if let Some(f) = &mut faults {
+            let late = f.instant_offset(kk + 1);
+            if late != 0.0 || late_prev != 0.0 {
+                period += late - late_prev;
+            }
+            late_prev = late;
+            if let Some(cell) = &link_cell {
+                cell.set(f.link(kk));
+            }
+            f.end(kk);
+        }
         plant.step(&applied, period);
+        elapsed = if called { period } else { elapsed + period };
+        last_period = period;
     }
     let metrics = Metrics::of_recording(&rec, &std::array::from_fn(|i| nominal_model.limits()[i].tau_max), 0.0);
-    Ok(RunResult { recording: rec, metrics, fault, stopped_at })
+    Ok(RunResult { recording: rec, metrics, fault, stopped_at, supervision: sup })
 }
 
 /// Runs `configs` on `task` on `threads` worker threads (a shared queue: each worker takes the

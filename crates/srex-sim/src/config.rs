@@ -337,7 +337,7 @@ pub const SREX_SUBSTEPS: usize = 25;
 pub const MAX_DRIVE_SUBSTEP_S: f64 = 1e-4;
 
 /// The seeds of one run's random parts, derived from [`RunConfig::seed`] (SplitMix64 streams
-/// 1–6), so one master seed fixes the whole run.
+/// 1–7), so one master seed fixes the whole run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RunSeeds {
     /// Parameter error of the true model ([`crate::ParameterError::apply`]).
@@ -352,6 +352,9 @@ pub struct RunSeeds {
     pub human: u64,
     /// Sample-instant jitter ([`Timing`]).
     pub timing: u64,
+    /// Injected faults: the random schedule, velocity-noise bursts, late-cycle jitter
+    /// ([`crate::FaultConfig`]).
+    pub faults: u64,
 }
 
 fn derive_seed(seed: u64, stream: u64) -> u64 {
@@ -422,6 +425,9 @@ pub struct RunConfig {
     /// Master seed: parameter error, disturbance and sensor noise derive from it
     /// ([`RunConfig::seeds`]).
     pub seed: u64,
+    /// Faults injected into the closed loop ([`crate::FaultConfig`]; `srex_sim::faults`
+    /// module docs). Default none: the run is the fault-free one, bit for bit.
+    pub faults: crate::FaultConfig,
 }
 
 impl RunConfig {
@@ -448,6 +454,7 @@ impl RunConfig {
             sample_period_s: PAPER_SAMPLE_PERIOD_S,
             duration_s: None,
             seed,
+            faults: crate::FaultConfig::none(),
         }
     }
 
@@ -514,6 +521,7 @@ impl RunConfig {
             drive: derive_seed(self.seed, 4),
             human: derive_seed(self.seed, 5),
             timing: derive_seed(self.seed, 6),
+            faults: derive_seed(self.seed, 7),
         }
     }
 
@@ -571,6 +579,7 @@ impl RunConfig {
             in_range("duration_s", d, 0.0, f64::MAX)?;
             self.steps_for(d)?;
         }
+        self.faults.validate(self.drive.is_some(), self.sensor.counts_per_rev).map_err(|e| e.within("faults"))?;
         Ok(())
     }
 }

@@ -15,6 +15,7 @@
 //! | joint loads | [`Friction`], [`DisturbanceConfig`], [`Disturbance`], [`JointLoads`] |
 //! | sensors | [`SensorConfig`], [`Sensor`] (yields the core's [`mstfl_core::Measurement`]) |
 //! | tasks | [`Trajectory`] (yields the core's [`mstfl_core::Reference`]), [`TriangleTask`], [`JointSineTask`], [`MinJerk`] |
+//! | faults | [`faults`]: [`FaultConfig`] ([`RunConfig::faults`]), [`Injection`], [`ScheduledFault`], [`faults::RandomFaults`], [`ControllerClock`]; what the controller's supervision did: [`SupervisionLog`] ([`RunResult::supervision`]) |
 //! | recording and metrics | [`Recording`], [`Sample`], [`JOINT_SIGNALS`], [`Metrics`], [`Stability`] (why a run is unstable) |
 //!
 //! Every random draw is seeded (ChaCha8) from the run's one master seed, so a run is
@@ -27,6 +28,7 @@ mod closed_loop;
 mod config;
 mod drive;
 mod error;
+pub mod faults;
 mod human;
 mod loads;
 mod metrics;
@@ -48,6 +50,7 @@ pub use config::{
     RunConfig, RunSeeds, MAX_ACTUATION_DELAY_SAMPLES, MAX_DRIVE_SUBSTEP_S, Profile, SREX_INITIAL_OFFSET_RAD, SREX_SUBSTEPS, Timing,
 };
 pub use error::ConfigError;
+pub use faults::{ControllerClock, FaultConfig, Injection, ScheduledFault, SupervisionLog};
 pub use loads::{AppliedTorques, Disturbance, DisturbanceConfig, Friction, JointLoads};
 pub use metrics::{
     CHATTER_CUTOFF_HZ, Instability, LIMIT_CYCLE_HIGHPASS_HZ, LIMIT_CYCLE_MIN_AMPLITUDE_RAD, LIMIT_CYCLE_MIN_FREQUENCY_HZ, LIMIT_CYCLE_MIN_PERIODICITY, LIMIT_CYCLE_MIN_WINDOW_S,

@@ -115,14 +115,22 @@ impl<const N: usize> Sensor<N> {
     /// Measure the true state `(q, q̇)`; returns the core's [`Measurement`] `(q_m, q̇_m)` in
     /// rad and rad/s (what the controller steps on).
     pub fn measure(&mut self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> Measurement<f64, N> {
-        let (q, qd) = self.measure_pair(q, qd);
+        let (q, qd) = self.measure_pair(q, qd, self.sample_period_s);
         Measurement { q, qd }
     }
 
-    fn measure_pair(&mut self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> (SVector<f64, N>, SVector<f64, N>) {
+    /// [`Sensor::measure`] for a sample taken `interval_s` (s, `> 0`) after the previous one:
+    /// the backward difference divides by the measured interval instead of `t_s` (a sensor
+    /// that timestamps its samples; the closed loop's measured clock, `srex_sim::faults`).
+    pub fn measure_after(&mut self, q: &SVector<f64, N>, qd: &SVector<f64, N>, interval_s: f64) -> Measurement<f64, N> {
+        let (q, qd) = self.measure_pair(q, qd, interval_s);
+        Measurement { q, qd }
+    }
+
+    fn measure_pair(&mut self, q: &SVector<f64, N>, qd: &SVector<f64, N>, interval_s: f64) -> (SVector<f64, N>, SVector<f64, N>) {
         let qm = self.quantise(q);
         let mut vm = match (self.cfg.velocity, self.prev_q) {
-            (VelocitySource::BackwardDifference, Some(prev)) => (qm - prev) / self.sample_period_s,
+            (VelocitySource::BackwardDifference, Some(prev)) => (qm - prev) / interval_s,
             _ => *qd,
         };
         self.prev_q = Some(qm);
