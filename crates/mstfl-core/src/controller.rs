@@ -20,7 +20,8 @@
 //!    limits after it). When nothing saturates, the commanded `v` is stored unchanged.
 
 use crate::math::c;
-use crate::{Fault, FaultKind, GainError, Limits, NominalModel, Signal};
+use crate::supervision::{Monitor, Verdict};
+use crate::{Fault, FaultKind, GainError, Limits, NominalModel, Signal, Supervision};
 use nalgebra::{RealField, SVector};
 
 /// Measured joint state at one sample.
@@ -75,6 +76,11 @@ pub struct Output<T: RealField + Copy, const N: usize> {
     pub tau_unsat: SVector<T, N>,
     /// Commanded torque after saturation and rate limiting [N·m].
     pub tau: SVector<T, N>,
+    /// What the supervision reported about this sample ([`Supervision`]), `None` normally.
+    /// [`FaultKind::Early`], [`FaultKind::Jump`], [`FaultKind::Stale`]: the sample was
+    /// rejected, `tau` is the previous torque held and every other field is zero (`reaching`
+    /// one). [`FaultKind::Late`]: the sample was used with the true elapsed time.
+    pub event: Option<Fault>,
 }
 
 impl<T: RealField + Copy, const N: usize> Default for Output<T, N> {
@@ -97,7 +103,7 @@ impl<T: RealField + Copy, const N: usize> Output<T, N> {
     /// Every term `0`, `reaching = 1` (what a law without a surface or a reaching law reports).
     pub fn zeros() -> Self {
         let z = SVector::zeros();
-        Self { s: z, reaching: SVector::repeat(T::one()), h_hat: z, equivalent: z, switching: z, integral: z, v: z, tau_unsat: z, tau: z }
+        Self { s: z, reaching: SVector::repeat(T::one()), h_hat: z, equivalent: z, switching: z, integral: z, v: z, tau_unsat: z, tau: z, event: None }
     }
 }
 
@@ -187,19 +193,78 @@ pub struct Config<T: RealField + Copy, const N: usize> {
     pub tde_velocity: TdeVelocity,
     /// Output while a fault is latched.
     pub safe_torque: SafeTorque,
+    /// Supervision of the inputs over time: the `dt` window around the nominal period, jumps,
+    /// stale frames, following error ([`Supervision`]; defaults for the paper's 1.25 ms loop).
+    pub supervision: Supervision<T>,
 }
 
 impl<T: RealField + Copy, const N: usize> Default for Config<T, N> {
     fn default() -> Self {
-        Self { limits: Limits::default(), tde_cutoff_hz: T::zero(), actuation_delay_samples: 0, tde_velocity: TdeVelocity::Sampled, safe_torque: SafeTorque::Zero }
+        Self {
+            limits: Limits::default(),
+            tde_cutoff_hz: T::zero(),
+            actuation_delay_samples: 0,
+            tde_velocity: TdeVelocity::Sampled,
+            safe_torque: SafeTorque::Zero,
+            supervision: Supervision::default(),
+        }
     }
 }
 
 impl<T: RealField + Copy, const N: usize> Config<T, N> {
-    /// Validates the limits, the cut-off (`f_c ≥ 0`, finite) and the actuation delay
-    /// (`d ≤ MAX_ACTUATION_DELAY`, error on `"actuation_delay_samples"`).
+    /// The control law as published, for studying it (tests, the paper reproduction), never
+    /// for a robot: the defaults without a torque-rate limit (`+∞`) and without the
+    /// supervision over time (`dt` window `[0, +∞]`, jump and stale checks off, no
+    /// following-error limit). The single-sample checks (finite, sanity ranges, `0 < dt ≤
+    /// dt_max`) and the fault latch stay.
+    pub fn law_only() -> Self {
+        let inf = c::<T>(f64::INFINITY);
+        Self {
+            limits: Limits { tau_rate_max: SVector::repeat(inf), ..Limits::default() },
+            supervision: Supervision { dt_window: [T::zero(), inf], jump_margin_rad: inf, stale_velocity_rad_s: inf, ..Supervision::default() },
+            ..Self::default()
+        }
+    }
+
+    /// A configuration for running a robot: the defaults (torque-rate limit 1000 N·m/s,
+    /// the `dt` window at `period_s`) with finite torque limits `tau_max` (N·m; required: an
+    /// infinite or non-positive entry is an error on `"tau_max"` naming the joint), a 0.35 rad
+    /// (20°) following-error limit and the gravity-holding safe torque. Validated as by
+    /// [`Config::validate_deployment`].
+    pub fn deployment(period_s: T, tau_max: SVector<T, N>) -> Result<Self, GainError> {
+        let config = Self {
+            limits: Limits::with_tau_max(tau_max),
+            safe_torque: SafeTorque::HoldGravity,
+            supervision: Supervision { max_following_error_rad: c(0.35), ..Supervision::at_period(period_s) },
+            ..Self::default()
+        };
+        config.validate_deployment()?;
+        Ok(config)
+    }
+
+    /// [`Config::validate`], and every safety limit finite: `tau_max` and `tau_rate_max`
+    /// per joint, the `dt` window's upper bound.
+    pub fn validate_deployment(&self) -> Result<(), GainError> {
+        self.validate()?;
+        for i in 0..N {
+            if !self.limits.tau_max[i].is_finite() {
+                return Err(GainError { parameter: "tau_max", joint: Some(i as u8), reason: "must be finite for a deployment configuration (e.g. the URDF effort)" });
+            }
+            if !self.limits.tau_rate_max[i].is_finite() {
+                return Err(GainError { parameter: "tau_rate_max", joint: Some(i as u8), reason: "must be finite for a deployment configuration" });
+            }
+        }
+        if !self.supervision.dt_window[1].is_finite() {
+            return Err(GainError { parameter: "supervision.dt_window", joint: None, reason: "upper bound must be finite for a deployment configuration" });
+        }
+        Ok(())
+    }
+
+    /// Validates the limits, the cut-off (`f_c ≥ 0`, finite), the actuation delay
+    /// (`d ≤ MAX_ACTUATION_DELAY`, error on `"actuation_delay_samples"`) and the supervision.
     pub fn validate(&self) -> Result<(), GainError> {
         self.limits.validate()?;
+        self.supervision.validate()?;
         if !(self.tde_cutoff_hz.is_finite() && self.tde_cutoff_hz >= T::zero()) {
             return Err(GainError { parameter: "tde_cutoff_hz", joint: None, reason: "must be finite and >= 0" });
         }
@@ -273,6 +338,7 @@ pub struct Controller<T: RealField + Copy, const N: usize, L: Law<T, N>, M: Nomi
     last_valid_q: Option<SVector<T, N>>,
     fault: Option<Fault>,
     safe_tau: SVector<T, N>,
+    monitor: Monitor<T, N>,
     // --- derived from the configuration at construction ---
     /// `qd_max` and `qdd_max` with `+∞` replaced by the largest finite value, so that the
     /// fast input check `lo ≤ x ≤ hi` alone rejects NaN and ±∞.
@@ -303,6 +369,7 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
             last_valid_q: None,
             fault: None,
             safe_tau: SVector::zeros(),
+            monitor: Monitor::new(),
         })
     }
 
@@ -344,6 +411,7 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         self.last_valid_q = None;
         self.fault = None;
         self.safe_tau = SVector::zeros();
+        self.monitor = Monitor::new();
     }
 
     /// One control step at period `dt` (s). Never panics, never allocates; every torque it
@@ -381,6 +449,36 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         if let Err(fault) = self.check_inputs(meas, reference, dt) {
             return Err(self.latch(fault));
         }
+        // Supervision over time (module `supervision`): a rejected sample holds the previous
+        // torque; too many events in a row latch.
+        let sup = self.config.supervision;
+        let late = match self.monitor.judge(&sup, &meas.q, &meas.qd, dt, &self.qd_hi) {
+            Verdict::Reject(f) => {
+                if self.count_event() {
+                    return Err(self.latch(f));
+                }
+                out.tau = self.prev_tau;
+                out.event = Some(f);
+                return Ok(());
+            }
+            Verdict::Accept { late } => late,
+        };
+        if late {
+            let f = Fault { signal: Signal::Dt, joint: None, kind: FaultKind::Late };
+            if self.count_event() {
+                return Err(self.latch(f));
+            }
+            out.event = Some(f);
+        } else {
+            self.monitor.events = 0;
+        }
+        let e = meas.q - reference.q;
+        let fe_max = sup.max_following_error_rad;
+        if let Some(j) = (0..N).find(|&i| !(e[i].abs() <= fe_max)) {
+            return Err(self.latch(Fault { signal: Signal::TrackingError, joint: Some(j as u8), kind: FaultKind::OutOfRange }));
+        }
+        // The time since the last accepted sample: `dt` itself unless samples were rejected.
+        let dt = self.monitor.accept(&meas.q, dt);
         self.last_valid_q = Some(meas.q);
 
         // Time-delay estimation, eq. (17), with the backward-difference acceleration, paired
@@ -409,7 +507,7 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         let input = LawInput {
             meas,
             reference,
-            e: meas.q - reference.q,
+            e,
             ed: meas.qd - reference.qd,
             h_hat: out.h_hat,
             dt,
@@ -438,6 +536,12 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         out.tau_unsat = tau_unsat;
         out.tau = tau;
         Ok(())
+    }
+
+    /// Counts an event; true when it is one too many ([`Supervision::max_consecutive_events`]).
+    fn count_event(&mut self) -> bool {
+        self.monitor.events = self.monitor.events.saturating_add(1);
+        self.monitor.events >= self.config.supervision.max_consecutive_events
     }
 
     fn saturate(&self, tau: &SVector<T, N>, dt: T) -> SVector<T, N> {

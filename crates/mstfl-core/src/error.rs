@@ -44,6 +44,9 @@ pub enum Signal {
     Dt,
     /// The nominal model returned a non-finite torque or acceleration.
     Nominal,
+    /// The tracking error `q − q_d` (rad), against the following-error limit
+    /// ([`crate::Supervision::max_following_error_rad`]).
+    TrackingError,
 }
 
 impl Signal {
@@ -57,6 +60,7 @@ impl Signal {
             Signal::DesiredAcceleration => "desired acceleration qdd_d (rad/s^2)",
             Signal::Dt => "control period dt (s)",
             Signal::Nominal => "nominal model output",
+            Signal::TrackingError => "tracking error q - q_d (rad)",
         }
     }
 }
@@ -66,8 +70,20 @@ impl Signal {
 pub enum FaultKind {
     /// NaN or ±∞.
     NonFinite,
-    /// Finite but outside the configured sanity bound ([`crate::Limits`]).
+    /// Finite but outside the configured sanity bound ([`crate::Limits`], or the
+    /// following-error limit for [`Signal::TrackingError`]).
     OutOfRange,
+    /// The position moved further since the last accepted sample than the velocity limit
+    /// allows (a spike or an encoder count jump); the sample was rejected ([`crate::Supervision`]).
+    Jump,
+    /// The frame repeats the previous one bit for bit while that one reported motion (stale
+    /// data); the sample was rejected.
+    Stale,
+    /// `dt` below the supervision's window (a duplicate or early cycle); the sample was rejected.
+    Early,
+    /// `dt` above the supervision's window (missed cycles); the sample was used with the true
+    /// elapsed time and reported.
+    Late,
     /// A fault was latched by an earlier step and [`crate::Controller::reset`] has not been called.
     Latched,
 }
@@ -89,6 +105,10 @@ impl fmt::Display for Fault {
         let what = match self.kind {
             FaultKind::NonFinite => "is not finite",
             FaultKind::OutOfRange => "is out of its sanity range",
+            FaultKind::Jump => "moved further since the last accepted sample than the velocity limit allows (spike or count jump)",
+            FaultKind::Stale => "repeats the previous frame while moving (stale data)",
+            FaultKind::Early => "is below the supervision window (early or duplicate cycle)",
+            FaultKind::Late => "is above the supervision window (missed cycles)",
             FaultKind::Latched => "fault latched earlier; call reset()",
         };
         match self.joint {

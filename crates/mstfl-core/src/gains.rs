@@ -254,11 +254,11 @@ impl<T: RealField + Copy, const N: usize> PidGains<T, N> {
 ///
 /// | field | meaning | unit | default |
 /// |---|---|---|---|
-/// | `tau_max` | per-joint torque saturation `|τᵢ| ≤ τ_maxᵢ` | N·m | +∞ (off) |
-/// | `tau_rate_max` | per-joint torque-rate limit `|τᵢ,k − τᵢ,k−1| ≤ rate·dt` | N·m/s | +∞ (off) |
+/// | `tau_max` | per-joint torque saturation `|τᵢ| ≤ τ_maxᵢ` | N·m | +∞ (off; [`crate::Config::deployment`] requires it finite) |
+/// | `tau_rate_max` | per-joint torque-rate limit `|τᵢ,k − τᵢ,k−1| ≤ rate·dt` | N·m/s | 1000 (libfranka's limit; +∞ disables) |
 /// | `integral_max` | anti-windup clamp of the integral state (`w` of eq. 16 in rad/s²; PID's `∫e` in rad·s) | – | 100 |
 /// | `q_min`, `q_max` | sanity range of measured and desired positions | rad | ∓4π |
-/// | `qd_max` | sanity bound of measured and desired velocities | rad/s | 100 |
+/// | `qd_max` | sanity bound of measured and desired velocities; with the supervision's jump check, the largest plausible position change is `qd_max·Δt + margin` ([`crate::Supervision`]) | rad/s | 100 |
 /// | `qdd_max` | sanity bound of the desired acceleration | rad/s² | 10⁴ |
 /// | `dt_max` | longest accepted control period (`0 < dt ≤ dt_max`) | s | 1 |
 ///
@@ -268,7 +268,10 @@ impl<T: RealField + Copy, const N: usize> PidGains<T, N> {
 pub struct Limits<T: RealField + Copy, const N: usize> {
     /// Torque saturation, N·m; `+∞` disables it.
     pub tau_max: SVector<T, N>,
-    /// Torque-rate limit, N·m/s; `+∞` disables it.
+    /// Torque-rate limit, N·m/s; default 1000 N·m/s (libfranka rejects commanded torque
+    /// rates above 1000 N·m/s, `kMaxTorqueRate`); `+∞` disables it. The torque starts at zero
+    /// after construction and [`crate::Controller::reset`], so the limit also ramps the first
+    /// torques in.
     pub tau_rate_max: SVector<T, N>,
     /// Anti-windup clamp of the integral state.
     pub integral_max: SVector<T, N>,
@@ -289,7 +292,7 @@ impl<T: RealField + Copy, const N: usize> Default for Limits<T, N> {
         let four_pi = c::<T>(4.0) * T::pi();
         Self {
             tau_max: SVector::repeat(c(f64::INFINITY)),
-            tau_rate_max: SVector::repeat(c(f64::INFINITY)),
+            tau_rate_max: SVector::repeat(c(1000.0)),
             integral_max: SVector::repeat(c(100.0)),
             q_min: SVector::repeat(-four_pi),
             q_max: SVector::repeat(four_pi),

@@ -12,6 +12,7 @@ mod gains;
 pub mod laws;
 mod math;
 mod nominal;
+mod supervision;
 mod tde_loop;
 
 /// The paper's control period `t_s = 1.25 ms` (Section 4: the PXI-8108 runs the controller
@@ -25,3 +26,4 @@ pub use gains::{Limits, MstflGains, PdGains, PidGains, StsmcGains};
 pub use laws::{Ctc, CtcLaw, Mstfltdc, MstflLaw, Pid, PidLaw, Stsmc, StsmcLaw, Tdc, TdcLaw};
 pub use math::{powi, reaching_law, reaching_law_int, sig_half, sign};
 pub use nominal::{ConstantInertia, NominalModel};
+pub use supervision::Supervision;

@@ -14,12 +14,12 @@ fn nominal() -> ConstantInertia<f64, N> {
 }
 
 fn mstfl_run(dt: f64) -> RunStats {
-    let mut c = Mstfltdc::new(MstflGains::paper(), nominal(), Config::default()).unwrap();
+    let mut c = Mstfltdc::new(MstflGains::paper(), nominal(), Config::law_only()).unwrap();
     run(&mut c, dt, T_RUN, E0)
 }
 
 fn stsmc_run(l1: f64, l2: f64) -> RunStats {
-    let mut c = Stsmc::new(StsmcGains::uniform(3.2, l1, l2).unwrap(), nominal(), Config::default()).unwrap();
+    let mut c = Stsmc::new(StsmcGains::uniform(3.2, l1, l2).unwrap(), nominal(), Config::law_only()).unwrap();
     run(&mut c, DT, T_RUN, E0)
 }
 
@@ -61,12 +61,12 @@ fn stsmc_with_table1_gains_does_not_track_and_larger_gains_chatter() {
 
 #[test]
 fn baselines_behave_as_their_theory_says() {
-    let mut tdc = Tdc::new(PdGains::default(), nominal(), Config::default()).unwrap();
+    let mut tdc = Tdc::new(PdGains::default(), nominal(), Config::law_only()).unwrap();
     let t = run(&mut tdc, DT, T_RUN, E0);
-    let mut ctc = Ctc::new(PdGains::default(), nominal(), Config::default()).unwrap();
+    let mut ctc = Ctc::new(PdGains::default(), nominal(), Config::law_only()).unwrap();
     let c = run(&mut ctc, DT, T_RUN, E0);
     let g = PidGains::new(V::repeat(60.0), V::repeat(40.0), V::repeat(6.0)).unwrap();
-    let mut pid = Pid::new(g, nominal(), Config::default()).unwrap();
+    let mut pid = Pid::new(g, nominal(), Config::law_only()).unwrap();
     let p = run(&mut pid, DT, T_RUN, E0);
     println!("TDC: {t:?}\nCTC: {c:?}\nPID: {p:?}");
     // TDC: TDE cancels h, so PD error dynamics: small error.

@@ -123,11 +123,12 @@ fn nominal<T: Bits>() -> ConstantInertia<T, N> {
 }
 
 fn configs<T: Bits>() -> [Config<T, N>; 2] {
-    let plain = Config::default();
+    // The pins were recorded with the law alone (no rate limit, no supervision over time).
+    let plain = Config::law_only();
     let limited = Config {
         limits: Limits { tau_max: SVector::repeat(T::lit(6.0)), tau_rate_max: SVector::repeat(T::lit(4000.0)), ..Limits::with_tau_max(SVector::repeat(T::lit(6.0))) },
         tde_cutoff_hz: T::lit(80.0),
-        ..Config::default()
+        ..Config::law_only()
     };
     [plain, limited]
 }

@@ -128,7 +128,7 @@ fn margin_shrinks_the_interval() {
 fn simulate(mu: f64, d: usize, lp: &TdeLoop<f64>) -> f64 {
     let m = 0.7;
     let velocity = lp.velocity;
-    let cfg = Config { actuation_delay_samples: lp.compensated_delay_samples, tde_velocity: lp.paired_velocity, ..Config::default() };
+    let cfg = Config { actuation_delay_samples: lp.compensated_delay_samples, tde_velocity: lp.paired_velocity, ..Config::law_only() };
     let mut ctl = Tdc::new(PdGains::critically_damped(2.0).unwrap(), ConstantInertia::new(V1::new(mu * m)).unwrap(), cfg).unwrap();
     let reference = Reference::hold(V1::new(0.0));
     let (mut q, mut qd) = (0.05, 0.0);
@@ -223,7 +223,7 @@ fn one_sample_delay_model_free_unit_scale() {
 fn controller_pairs_acceleration_with_the_delayed_command() {
     for velocity in [TdeVelocity::Sampled, TdeVelocity::PositionDifference] {
         for d in 0..=MAX_ACTUATION_DELAY {
-            let cfg = Config { actuation_delay_samples: d, tde_velocity: velocity, ..Config::default() };
+            let cfg = Config { actuation_delay_samples: d, tde_velocity: velocity, ..Config::law_only() };
             let mut ctl = Tdc::new(PdGains::critically_damped(20.0).unwrap(), ConstantInertia::new(V1::new(0.3)).unwrap(), cfg).unwrap();
             let run = |ctl: &mut Tdc<f64, 1, ConstantInertia<f64, 1>>| {
                 let mut rows = Vec::new();
@@ -255,12 +255,12 @@ fn controller_pairs_acceleration_with_the_delayed_command() {
 
 #[test]
 fn delay_above_the_maximum_is_rejected_naming_the_field() {
-    let cfg = Config::<f64, 1> { actuation_delay_samples: MAX_ACTUATION_DELAY + 1, ..Config::default() };
+    let cfg = Config::<f64, 1> { actuation_delay_samples: MAX_ACTUATION_DELAY + 1, ..Config::law_only() };
     let e = cfg.validate().unwrap_err();
     assert_eq!(e.parameter, "actuation_delay_samples");
     let e = Tdc::new(PdGains::critically_damped(2.0).unwrap(), ConstantInertia::new(V1::new(0.3)).unwrap(), cfg).unwrap_err();
     assert_eq!(e.parameter, "actuation_delay_samples");
-    let ok = Config::<f64, 1> { actuation_delay_samples: MAX_ACTUATION_DELAY, ..Config::default() };
+    let ok = Config::<f64, 1> { actuation_delay_samples: MAX_ACTUATION_DELAY, ..Config::law_only() };
     assert!(ok.validate().is_ok());
 }
 

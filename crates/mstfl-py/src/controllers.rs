@@ -146,7 +146,7 @@ impl PyConfig {
         // A negative delay cannot reach the core's `usize`: map it past the maximum so the
         // core's own check names the field.
         let actuation_delay_samples = usize::try_from(c.actuation_delay_samples).unwrap_or(usize::MAX);
-        let config = Config { limits, tde_cutoff_hz: c.tde_cutoff_hz, safe_torque, actuation_delay_samples, tde_velocity: c.tde_velocity };
+        let config = Config { limits, tde_cutoff_hz: c.tde_cutoff_hz, safe_torque, actuation_delay_samples, tde_velocity: c.tde_velocity, ..Config::default() };
         config.validate().map_err(|e| gain_error(py, e))?;
         Ok(config)
     }

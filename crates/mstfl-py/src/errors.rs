@@ -92,6 +92,7 @@ pub fn signal_names(s: Signal) -> (&'static str, Option<&'static str>) {
         Signal::DesiredAcceleration => ("desired_acceleration", Some("qdd_d")),
         Signal::Dt => ("dt", Some("dt")),
         Signal::Nominal => ("nominal", None),
+        Signal::TrackingError => ("tracking_error", None),
     }
 }
 
@@ -101,6 +102,10 @@ pub fn kind_name(k: FaultKind) -> &'static str {
         FaultKind::NonFinite => "non_finite",
         FaultKind::OutOfRange => "out_of_range",
         FaultKind::Latched => "latched",
+        FaultKind::Jump => "jump",
+        FaultKind::Stale => "stale",
+        FaultKind::Early => "early",
+        FaultKind::Late => "late",
     }
 }
 

@@ -52,6 +52,7 @@ extern crate std;
 
 mod aba;
 mod crba;
+mod deployment;
 mod kinematics;
 mod m_bar;
 mod model;
@@ -65,6 +66,7 @@ mod workspace;
 
 pub use aba::aba;
 pub use crba::{crba, forward_dynamics_crba};
+pub use deployment::{VELOCITY_SANITY_FACTOR, deployment_config};
 pub use kinematics::{forward_kinematics, tool_jacobian, tool_jacobian_dot_qd};
 pub use m_bar::{RecommendedMBar, RecommendedMBarDelayed, model_free_m_bar, recommended_m_bar, recommended_m_bar_delayed, sampled_tde_condition};
 pub use model::{DhRow, Inertial, JointKind, JointLimits, Model, ModelError, NAME_CAPACITY, Name, default_gravity};

@@ -86,17 +86,24 @@ fn gain_error(field: &str, e: GainError) -> ConfigError {
     ConfigError::new(format!("{field}.{}{joint}", e.parameter), e.reason)
 }
 
-/// Builds the controller of `cfg` against the exoskeleton's nominal model (torque limits
-/// from the model's joint limits). Fails, naming the field, when the controller's own
-/// validation rejects a setting (e.g. `tde_cutoff_hz`).
+/// Builds the controller of `cfg` against the exoskeleton's nominal model: the law as
+/// published ([`Config::law_only`]) with the model's torque limits, or, with
+/// [`RunConfig::deployment`], [`srex_model::deployment_config`] of the nominal model (rate
+/// limit, supervision, following-error limit). Fails, naming the field, when the
+/// controller's own validation rejects a setting (e.g. `tde_cutoff_hz`).
 pub fn build_controller(cfg: &RunConfig, nominal_model: &Model<f64, N>) -> Result<Box<dyn Control<f64, N> + Send>, ConfigError> {
-    let tau_max = V7::from_fn(|i, _| nominal_model.limits()[i].tau_max);
+    let base = if cfg.deployment {
+        srex_model::deployment_config(nominal_model, cfg.sample_period_s).map_err(|e| gain_error("deployment", e))?
+    } else {
+        let tau_max = V7::from_fn(|i, _| nominal_model.limits()[i].tau_max);
+        let law = Config::law_only();
+        Config { limits: Limits { tau_max, ..law.limits }, ..law }
+    };
     let config = Config {
-        limits: Limits::with_tau_max(tau_max),
         tde_cutoff_hz: cfg.tde_cutoff_hz,
         actuation_delay_samples: cfg.tde_delay_samples,
         tde_velocity: cfg.tde_velocity,
-        ..Config::default()
+        ..base
     };
     fn make<Nm: mstfl_core::NominalModel<f64, N> + Send + 'static>(spec: &ControllerSpec, nom: Nm, config: Config<f64, N>) -> Result<Box<dyn Control<f64, N> + Send>, GainError> {
         Ok(match *spec {

@@ -413,6 +413,14 @@ pub struct RunConfig {
     /// The velocity estimator the TDE pairs its command with (mstfl-core's
     /// `Config::tde_velocity`). Default [`TdeVelocity::Sampled`] (eq. 17 as printed).
     pub tde_velocity: TdeVelocity,
+    /// Build the controller as for a robot (default `false`): `false` runs the control law as
+    /// published ([`mstfl_core::Config::law_only`]: no torque-rate limit, no supervision over
+    /// time; the paper reproduction and the `srex` table); `true` runs
+    /// [`srex_model::deployment_config`] of the nominal model (torque-rate limit 1000 N·m/s from
+    /// zero torque, `qd_max` 1.5× the joints' rated speed, the `dt` window at
+    /// `sample_period_s`, 20 events in a row latch, 0.35 rad following-error limit,
+    /// gravity-holding safe torque), with this configuration's TDE settings.
+    pub deployment: bool,
     /// Control period `t_s`, s, in `(0, MAX_SAMPLE_PERIOD_S]`. Default
     /// [`PAPER_SAMPLE_PERIOD_S`] (1.25 ms). The controller steps, the sensor samples and the
     /// plant holds the torque at this period.
@@ -445,6 +453,7 @@ impl RunConfig {
             tde_cutoff_hz: 0.0,
             tde_delay_samples: 0,
             tde_velocity: TdeVelocity::Sampled,
+            deployment: false,
             sample_period_s: PAPER_SAMPLE_PERIOD_S,
             duration_s: None,
             seed,
