@@ -26,7 +26,7 @@ use std::collections::VecDeque;
 use std::rc::Rc;
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
-use mstfl_core::{Config, ConstantInertia, Control, Ctc, Fault, GainError, Limits, Mstfltdc, Output, Pid, Stsmc, Tdc};
+use mstfl_core::{Config, ConstantInertia, Control, Ctc, GainError, Limits, Mstfltdc, Output, Pid, Stsmc, Tdc};
 use nalgebra::{SVector, Vector3};
 use serde_json::json;
 use srex_model::{Model, RneaNominal, Subject, Workspace, crba, forward_kinematics, srex_home};
@@ -197,12 +197,6 @@ pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, Confi
     run_with(cfg, task, RunOptions::default())
 }
 
-/// The supervision's event of a step ([`Output`]'s `event`, mstfl-core's supervision).
-fn event_of(o: &Output<f64, N>) -> Option<Fault> {
-    let _ = o;
-    None
-}
-
 /// [`run`] with an observer, a cancel flag and the choice of recording ([`RunOptions`]).
 ///
 /// With faults ([`RunConfig::faults`], [`crate::faults`]) one period `k` also: starts the
@@ -241,7 +235,7 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
     extra.insert("jitter_s".into(), json!(cfg.timing.jitter_s));
     extra.insert("initial_offset_rad".into(), json!(cfg.initial_offset_rad));
     extra.insert("parameter_error".into(), json!({"mass_rel": truth.error.mass_rel, "com_abs_m": truth.error.com_abs_m, "inertia_rel": truth.error.inertia_rel}));
-    if cfg.faults.injects() {
+    if cfg.faults != crate::FaultConfig::none() {
         extra.insert("faults".into(), serde_json::to_value(cfg.faults).unwrap_or_else(|e| json!(e.to_string())));
     }
     let metadata = RunMetadata {
@@ -256,7 +250,8 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
     };
     let mut rec = Recording::new(metadata, &Output::<f64, N>::TERM_NAMES, if opts.record { steps } else { 0 });
     let mut stopped_at = None;
-    let mut sup = SupervisionLog { steps: Vec::with_capacity(if opts.record && faults.is_some() { steps } else { 0 }), ..SupervisionLog::default() };
+    let measured_clock = cfg.faults.clock == ControllerClock::Measured;
+    let mut sup = SupervisionLog { steps: Vec::with_capacity(if opts.record && measured_clock { steps } else { 0 }), ..SupervisionLog::default() };
 
     plant.reset(&(r0.q + V7::repeat(cfg.initial_offset_rad)), &r0.qd);
     sensor.reset();
@@ -278,7 +273,6 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
     let mut last_period = dt;
     let mut held: (V7, [V7; 8]) = (V7::zeros(), [V7::zeros(); 8]);
     let mut latched_since: Option<u64> = None;
-    let measured_clock = cfg.faults.clock == ControllerClock::Measured;
     for k in 0..steps {
         let t = k as f64 * dt;
         let kk = k as u64;
@@ -290,13 +284,14 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
         }
         let (q, qd) = plant.state();
         let (q_enc, qd_enc) = plant.encoder_state();
+        let q_read = match &mut faults {
+            None => q_enc,
+            Some(f) => f.encoder(kk, &q_enc),
+        };
+        let meas = if measured_clock { sensor.measure_after(&q_read, &qd_enc, last_period) } else { sensor.measure(&q_read, &qd_enc) };
         let meas = match &mut faults {
-            None => sensor.measure(&q_enc, &qd_enc),
-            Some(f) => {
-                let q_read = f.encoder(kk, &q_enc);
-                let m = sensor.measure_after(&q_read, &qd_enc, last_period);
-                f.measurement(kk, m)
-            }
+            None => meas,
+            Some(f) => f.measurement(kk, meas),
         };
         let reference = task.reference(t);
         let called = faults.as_ref().is_none_or(|f| f.controller_called(kk));
@@ -306,7 +301,7 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
             sup.counts.calls += 1;
             match ctl.step(&meas, &reference, ctl_dt) {
                 Ok(o) => {
-                    event = event_of(&o);
+                    event = o.event;
                     (o.tau, o.terms())
                 }
                 Err(e) => {
@@ -363,16 +358,6 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
             sup.counts.resets += 1;
             sup.log(t, LogWhat::Reset);
         }
-        if let Some(f) = &faults {
-            if opts.record {
-                sup.steps.push(StepStatus { t_real_s: t + jitter_prev + late_prev, dt_s: ctl_dt, called, event, latched, reset, injected: f.active_mask(kk) });
-            }
-        }
-        let observer_stop = opts.observer.as_mut().is_some_and(|f| f(&sample).is_break());
-        if observer_stop || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-            stopped_at = Some(t);
-            break;
-        }
         // Actuation delay: the torque computed now takes effect `delay` periods later (and
         // `extra` more in a comm-delay spike); zero before the first.
         history.push_back(tau);
@@ -385,6 +370,15 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
             None => cmd,
             Some(f) => f.amplifier(kk, &cmd, &tau_max),
         };
+        if opts.record && measured_clock {
+            let injected = faults.as_ref().map_or(0, |f| f.active_mask(kk));
+            sup.steps.push(StepStatus { t_real_s: t + jitter_prev + late_prev, dt_s: ctl_dt, called, event, latched, reset, drive_command: applied, injected });
+        }
+        let observer_stop = opts.observer.as_mut().is_some_and(|f| f(&sample).is_break());
+        if observer_stop || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            stopped_at = Some(t);
+            break;
+        }
         // Jitter: the next sample instant is `(k+1) t_s + j_{k+1}`.
         let mut period = if cfg.timing.jitter_s > 0.0 {
             let j = jitter_rng.random_range(-cfg.timing.jitter_s..=cfg.timing.jitter_s);

@@ -342,17 +342,18 @@ impl Injection {
 
 /// The representative fault of each kind on the SREx (the `mstfl faults` campaign and
 /// [`RandomFaults`]), joint faults on the elbow (joint 3). Severities, with the SREx's numbers
-/// (`t_s` = 1.25 ms, 200 000 encoder counts per joint revolution, `q̇_max` = 2 rad/s,
+/// (`t_s` = 1.25 ms, 200 000 encoder counts per joint revolution, the deployment configuration's
+/// `q̇_max` = 1.5 × 2 rad/s = 3 rad/s and jump margin 0.01 rad,
 /// `τ_max` = 40/40/20/20/5/5/5 N·m):
 ///
 /// | fault | severity | why |
 /// |---|---|---|
 /// | missed cycles | 3 (`dt` = 5 ms), 40 (51 ms) | inside and far outside a 20-packet budget |
 /// | late cycles | ±50 % for 1 s | the jitter |
-/// | position spike | 0.1 rad, one sample | 8× the jump threshold `q̇_max t_s + 0.01 rad` |
+/// | position spike | 0.1 rad, one sample | 7× the jump threshold `q̇_max t_s + 0.01 rad` = 0.014 rad |
 /// | dropout | 10 and 40 samples | below and above 20 events in a row |
 /// | stuck encoder | 0.2 s | |
-/// | count jump | 1000 counts (0.031 rad, 1.8°) | 2.5× the jump threshold |
+/// | count jump | 1000 counts (0.031 rad, 1.8°) | 2.3× the jump threshold |
 /// | velocity noise | σ = 0.2 rad/s for 0.5 s | 8× the velocity quantum `2π/(200 000 t_s)` = 0.025 rad/s |
 /// | amplifier saturation | 25 % of `τ_max` for 0.5 s | below the shoulder's gravity load |
 /// | power loss | 0.1 s | |
@@ -553,7 +554,7 @@ impl FaultConfig {
 // What a run reports.
 
 /// What happened at one sample (kept per sample in [`SupervisionLog::steps`] when the run
-/// records).
+/// records with the measured clock: every fault run).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepStatus {
     /// The real sample instant `k t_s + j_k`, s (jitter included).
@@ -569,6 +570,9 @@ pub struct StepStatus {
     pub latched: Option<Fault>,
     /// The runner (as the operator) reset the controller after this sample.
     pub reset: bool,
+    /// The command the drive received for the period after this sample (after the actuation
+    /// delay, a comm-delay spike, the amplifier's saturation or a power loss), N·m.
+    pub drive_command: V7,
     /// Bit `i` set when an injected fault of kind [`INJECTION_KINDS`]`[i]` is active at this sample.
     pub injected: u16,
 }
@@ -623,7 +627,8 @@ pub struct LogEntry {
 /// The supervision of a run ([`crate::RunResult::supervision`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SupervisionLog {
-    /// One status per sample when the run records ([`crate::RunOptions::record`]); empty otherwise.
+    /// One status per sample when the run records ([`crate::RunOptions::record`]) with the
+    /// measured clock ([`FaultConfig::clock`]); empty otherwise.
     pub steps: Vec<StepStatus>,
     /// Counts over the whole run.
     pub counts: SupervisionCounts,
@@ -643,13 +648,11 @@ impl SupervisionLog {
     }
 
     pub(crate) fn count_event(&mut self, f: &Fault) {
-        // PRE-MERGE SHIM: mstfl-core's supervision kinds are not on this branch yet.
-        let _ = FaultKind::Latched;
-        match format!("{:?}", f.kind).as_str() {
-            "Early" => self.counts.early += 1,
-            "Late" => self.counts.late += 1,
-            "Jump" => self.counts.jump += 1,
-            "Stale" => self.counts.stale += 1,
+        match f.kind {
+            FaultKind::Early => self.counts.early += 1,
+            FaultKind::Late => self.counts.late += 1,
+            FaultKind::Jump => self.counts.jump += 1,
+            FaultKind::Stale => self.counts.stale += 1,
             _ => {}
         }
     }
@@ -1019,5 +1022,108 @@ impl Plant<N> for InjectedLink {
 
     fn applied(&self) -> crate::AppliedTorques<N> {
         self.inner.applied()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{AnalyticOptions, AnalyticPlant, DisturbanceConfig, Friction, Integrator, TruthConfig, loads_from_model};
+    use srex_model::{Subject, gravity, srex_home};
+
+    fn link_model() -> Model<f64, N> {
+        TruthConfig::with_subject(Subject::A).exo_true_model(7).with_armature(V7::zeros())
+    }
+
+    fn loads(model: &Model<f64, N>) -> JointLoads<N> {
+        let mut l = loads_from_model(model, Friction::none(), &DisturbanceConfig::srex_default(), 5);
+        l.tau_max = V7::repeat(f64::INFINITY);
+        l
+    }
+
+    fn plant(model: Model<f64, N>) -> AnalyticPlant<N> {
+        AnalyticPlant::new(model.clone(), loads(&model), AnalyticOptions { substeps: 25, integrator: Integrator::SemiImplicitEuler })
+    }
+
+    /// The payload torque makes the link plant move as the plant of the heavier model does
+    /// (built here independently: link 7 with a point mass at the tool), under the same
+    /// commanded torque and disturbance, to rounding; without it the two differ.
+    #[test]
+    fn a_payload_moves_the_link_plant_as_a_heavier_last_link() {
+        let model = link_model();
+        let m = 1.5;
+        let tool = model.tool().translation.vector;
+        let heavier_model = model.map_inertials(|i, l| if i == N - 1 { l.combined(&Inertial::point(m, tool)) } else { *l });
+        let cell = InjectedLink::cell();
+        let mut injected = InjectedLink::new(Box::new(plant(model.clone())), model.clone(), loads(&model), cell.clone());
+        let mut heavier = plant(heavier_model);
+        let mut plain = plant(model.clone());
+        let q0 = srex_home();
+        for p in [&mut injected as &mut dyn Plant<N>, &mut heavier, &mut plain] {
+            p.reset(&q0, &V7::zeros());
+        }
+        cell.set(LinkInjection { torque: V7::zeros(), payload_kg: m });
+        // Hold the unloaded arm's gravity torque at the start: the payload makes it sag.
+        let tau = gravity(&model, &mut Workspace::new(), &q0);
+        for _ in 0..400 {
+            for p in [&mut injected as &mut dyn Plant<N>, &mut heavier, &mut plain] {
+                p.step(&tau, 1.25e-3);
+            }
+        }
+        let (qi, _) = injected.state();
+        let (qh, _) = heavier.state();
+        let (qp, _) = plain.state();
+        assert!((qi - qh).amax() < 1e-9, "injected vs heavier model: {:e} rad (want < 1e-9)", (qi - qh).amax());
+        assert!((qp - qh).amax() > 1e-3, "the payload must matter: {:e} rad", (qp - qh).amax());
+    }
+
+    /// A spasm adds its torque to the link's, bit for bit; no injection passes through.
+    #[test]
+    fn a_spasm_adds_its_torque_and_nothing_passes_through() {
+        let model = link_model();
+        let cell = InjectedLink::cell();
+        let mut injected = InjectedLink::new(Box::new(plant(model.clone())), model.clone(), loads(&model), cell.clone());
+        let mut reference = plant(model.clone());
+        let q0 = srex_home();
+        injected.reset(&q0, &V7::zeros());
+        reference.reset(&q0, &V7::zeros());
+        let tau = gravity(&model, &mut Workspace::new(), &q0);
+        let mut spasm = V7::zeros();
+        spasm[3] = 5.0;
+        for k in 0..200 {
+            let on = (50..120).contains(&k);
+            cell.set(LinkInjection { torque: if on { spasm } else { V7::zeros() }, payload_kg: 0.0 });
+            injected.step(&tau, 1.25e-3);
+            reference.step(&(if on { tau + spasm } else { tau }), 1.25e-3);
+            assert_eq!(injected.state(), reference.state(), "step {k}");
+        }
+    }
+
+    /// The random schedule is seeded, keeps its faults apart and undoes count jumps.
+    #[test]
+    fn random_faults_are_seeded_and_count_jumps_do_not_accumulate() {
+        let cfg = FaultConfig { clock: ControllerClock::Measured, random: Some(RandomFaults { mean_interval_s: 0.5, start_s: 0.0 }), ..FaultConfig::none() };
+        let draw = |seed| {
+            let mut rt = FaultRuntime::new(&cfg, 1.25e-3, 1e-4, seed).unwrap();
+            let mut started = Vec::new();
+            let mut max_offset: f64 = 0.0;
+            for k in 0..200_000u64 {
+                started.extend(rt.begin(k).into_iter().map(|f| (k, f)));
+                max_offset = max_offset.max(rt.offsets.amax());
+                rt.end(k);
+            }
+            (started, max_offset)
+        };
+        let (a, off) = draw(1);
+        let (b, _) = draw(1);
+        let (c, _) = draw(2);
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        assert!(a.len() > 100, "{} faults in 250 s", a.len());
+        for kind in INJECTION_KINDS {
+            assert!(a.iter().any(|(_, f)| f.kind() == kind), "{kind} never drawn");
+        }
+        // One count jump of 1000 counts at most is outstanding on a joint.
+        assert!(off <= 1000.0 * 1e-4 + 1e-12, "offset {off}");
     }
 }
