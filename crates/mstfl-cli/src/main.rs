@@ -1,8 +1,10 @@
 //! `mstfl`: the project's front door. See `mstfl --help`.
 
 mod check;
+mod faults;
 mod reproduce;
 mod simulate;
+mod soak;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -28,6 +30,12 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Write the SREx URDF (optionally with a subject's arm segments merged into the links).
     ExportUrdf(simulate::ExportArgs),
+    /// Inject every fault (missed and late cycles, spikes, dropouts, stuck encoder, count
+    /// jump, velocity noise, amplifier saturation, power loss, comm delay, spasm, payload) on
+    /// both subjects and tabulate what the controller detected, how it reacted and recovered.
+    Faults(faults::FaultsArgs),
+    /// One long closed-loop run with random faults: no NaN, bounded state, flat memory.
+    Soak(soak::SoakArgs),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +52,8 @@ fn main() -> ExitCode {
         Command::Reproduce(a) => reproduce::run(a),
         Command::Simulate(a) => simulate::run_simulate(a),
         Command::ExportUrdf(a) => simulate::run_export(a),
+        Command::Faults(a) => faults::run(a),
+        Command::Soak(a) => soak::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,6 +8,7 @@
 //! | logs | [`write_mcap`], [`write_mcap_file`], [`read_mcap`], [`write_csv`], [`write_csv_file`], [`TOPICS`] |
 //! | figures | [`plots`]: [`plots::run_figures`] with the names [`RUN_FIGURES`] (shared with Python's `mstfl.plot`), [`plots::scatter_plot`], [`plots::time_plot`] |
 //! | the SREx as built | [`as_built`]: the `srex` profile's tuning sweep, main table (both subjects, three speeds) and report |
+//! | faults | [`faults`]: the fault campaign of `mstfl faults` (every fault on both subjects, the table of detection, reaction and recovery); [`soak`]: one long run with random faults, streaming statistics and memory |
 //! | reproduction | [`reproduce`]: the paper's Table 2 with the STSMC sweep and the TDE noise study, its Markdown table and files (used by `mstfl reproduce` and Python's `mstfl.reproduce`) |
 //!
 //! Signal names are the simulator's ([`srex_sim::JOINT_SIGNALS`], the core's
@@ -15,9 +16,11 @@
 #![deny(missing_docs)]
 
 pub mod as_built;
+pub mod faults;
 mod log;
 pub mod plots;
 pub mod reproduce;
+pub mod soak;
 
 pub use log::{LogError, LoggedMessage, McapOptions, TOPICS, read_mcap, write_csv, write_csv_file, write_mcap, write_mcap_file};
 pub use plots::RUN_FIGURES;

@@ -204,8 +204,9 @@ pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, Confi
 /// skips the controller on a missed cycle (the drive holds the last torque) and gives it the
 /// measured time since its previous call; delays, clamps or cuts the command at the drive;
 /// adds the subject's torques and the payload to the link plant; jitters the next sample
-/// instant in a late-cycle window; and, as the operator, resets a latched controller
-/// ([`crate::FaultConfig::reset_delay_s`]). Without faults every one of these is skipped and
+/// instant in a late-cycle window; and, as the operator, resets a latched controller and
+/// blends the reference back to the task ([`crate::faults::Operator`]; the recorded reference is
+/// the one the controller tracked). Without faults every one of these is skipped and
 /// the run is bit for bit the fault-free one.
 pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<'_>) -> Result<RunResult, ConfigError> {
     // The fields here; the controller's own checks when it is built below (once).
@@ -273,6 +274,8 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
     let mut last_period = dt;
     let mut held: (V7, [V7; 8]) = (V7::zeros(), [V7::zeros(); 8]);
     let mut latched_since: Option<u64> = None;
+    // The operator's last reset: (time s, measured position rad).
+    let mut reentry: Option<(f64, V7)> = None;
     for k in 0..steps {
         let t = k as f64 * dt;
         let kk = k as u64;
@@ -293,7 +296,10 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
             None => meas,
             Some(f) => f.measurement(kk, meas),
         };
-        let reference = task.reference(t);
+        let reference = match (&reentry, &cfg.faults.operator) {
+            (Some((t_r, q_r)), Some(op)) => op.reentry(&task.reference(t), q_r, t - t_r),
+            _ => task.reference(t),
+        };
         let called = faults.as_ref().is_none_or(|f| f.controller_called(kk));
         let ctl_dt = if measured_clock { elapsed } else { dt };
         let (mut event, mut latched) = (None, None);
@@ -354,6 +360,7 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
         };
         if reset {
             ctl.reset();
+            reentry = Some((t, meas.q));
             latched_since = None;
             sup.counts.resets += 1;
             sup.log(t, LogWhat::Reset);

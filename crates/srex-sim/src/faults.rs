@@ -54,9 +54,19 @@
 //! and the previous torque held, or reported late (`Output::event`), or a latched fault
 //! (`Err`, the safe torque). The controller recovers by itself from rejected and late samples;
 //! a latched fault needs an explicit `reset()`. The runner plays the operator when
-//! [`FaultConfig::reset_delay_s`] is set: it calls `reset()` once the controller is latched, no
-//! injected fault is active, and `reset_delay_s` has passed since the last injected fault
-//! ended and since the latch (`None`: a latched controller stays latched, as without faults).
+//! [`FaultConfig::operator`] is set ([`Operator`]): it calls `reset()` once the controller is
+//! latched, no injected fault is active, and `reset_delay_s` has passed since the last injected
+//! fault ended and since the latch; then, as an operator re-enabling a robot, it brings the
+//! reference back to the task from where the arm is: for `reentry_s` after the reset the
+//! controller tracks the minimum-jerk blend
+//!
+//! ```text
+//! r'(t) = q_r + σ(τ) (r(t) − q_r),   τ = (t − t_r) / reentry_s,   σ = 10τ³ − 15τ⁴ + 6τ⁵
+//! ```
+//!
+//! (velocity and acceleration by the product rule) from the position `q_r` measured at the
+//! reset (time `t_r`), so the following-error limit does not latch again at once when the arm
+//! sagged under the safe torque. (`None`: a latched controller stays latched, as without faults.)
 //!
 //! # Clock
 //!
@@ -79,7 +89,7 @@
 use crate::error::{ConfigError, in_range, positive_upto};
 use crate::loads::JointLoads;
 use crate::plant::Plant;
-use mstfl_core::{Fault, FaultKind, Measurement};
+use mstfl_core::{Fault, FaultKind, Measurement, Reference};
 use nalgebra::SVector;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -98,8 +108,10 @@ pub const MAX_SCHEDULED_FAULTS: usize = 16;
 pub const MAX_COMM_DELAY_SAMPLES: usize = 64;
 /// Longest fault window, s.
 pub const MAX_FAULT_DURATION_S: f64 = 3600.0;
-/// Default operator reset delay of [`FaultConfig::injecting`], s.
+/// Default reset delay of the [`Operator`], s.
 pub const DEFAULT_RESET_DELAY_S: f64 = 0.1;
+/// Default re-entry time of the [`Operator`], s.
+pub const DEFAULT_REENTRY_S: f64 = 1.0;
 /// Most entries a [`SupervisionLog`] keeps ([`SupervisionLog::entries`]); later ones are counted
 /// in [`SupervisionLog::entries_dropped`], so a soak's memory stays flat.
 pub const MAX_LOG_ENTRIES: usize = 10_000;
@@ -492,8 +504,44 @@ pub struct FaultConfig {
     pub scheduled: FaultList,
     /// Faults at random times.
     pub random: Option<RandomFaults>,
-    /// The operator's reset delay, s, in `[0, 3600]` (module docs); `None`: no reset.
-    pub reset_delay_s: Option<f64>,
+    /// The operator the runner plays (module docs); `None`: a latched controller stays latched.
+    pub operator: Option<Operator>,
+}
+
+/// The operator who resets a latched controller and brings the reference back to the task
+/// (module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Operator {
+    /// Wait after the last injected fault ended and after the latch, s, in `[0, 3600]`.
+    /// Default [`DEFAULT_RESET_DELAY_S`].
+    pub reset_delay_s: f64,
+    /// Re-entry blend after the reset, s, in `[0, 60]` (`0`: the task at once). Default
+    /// [`DEFAULT_REENTRY_S`].
+    pub reentry_s: f64,
+}
+
+impl Default for Operator {
+    fn default() -> Self {
+        Self { reset_delay_s: DEFAULT_RESET_DELAY_S, reentry_s: DEFAULT_REENTRY_S }
+    }
+}
+
+impl Operator {
+    /// The reference the controller tracks `since_s` after a reset at measured position
+    /// `q_r`, for the task's reference `r` (module docs); `r` itself once the blend is over.
+    pub fn reentry(&self, r: &Reference<f64, N>, q_r: &V7, since_s: f64) -> Reference<f64, N> {
+        if !(since_s < self.reentry_s) {
+            return *r;
+        }
+        let t = self.reentry_s;
+        let x = (since_s / t).max(0.0);
+        let (x2, x3) = (x * x, x * x * x);
+        let s = x3 * (10.0 - 15.0 * x + 6.0 * x2);
+        let ds = 30.0 * x2 * (1.0 - 2.0 * x + x2) / t;
+        let dds = 60.0 * x * (1.0 - 3.0 * x + 2.0 * x2) / (t * t);
+        let d = r.q - q_r;
+        Reference { q: q_r + d * s, qd: d * ds + r.qd * s, qdd: d * dds + r.qd * (2.0 * ds) + r.qdd * s }
+    }
 }
 
 impl FaultConfig {
@@ -502,10 +550,9 @@ impl FaultConfig {
         Self::default()
     }
 
-    /// `faults` with the measured clock and the operator resetting after
-    /// [`DEFAULT_RESET_DELAY_S`].
+    /// `faults` with the measured clock and the default [`Operator`].
     pub fn injecting(faults: &[ScheduledFault]) -> Result<Self, ConfigError> {
-        Ok(Self { clock: ControllerClock::Measured, scheduled: FaultList::new(faults)?, random: None, reset_delay_s: Some(DEFAULT_RESET_DELAY_S) })
+        Ok(Self { clock: ControllerClock::Measured, scheduled: FaultList::new(faults)?, random: None, operator: Some(Operator::default()) })
     }
 
     /// True when a fault is scheduled or drawn.
@@ -540,8 +587,9 @@ impl FaultConfig {
                 return Err(ConfigError::new("random", "random faults draw spasms, payloads and count jumps: they need the drive train and an encoder (counts_per_rev > 0)"));
             }
         }
-        if let Some(d) = self.reset_delay_s {
-            in_range("reset_delay_s", d, 0.0, 3600.0)?;
+        if let Some(o) = &self.operator {
+            in_range("operator.reset_delay_s", o.reset_delay_s, 0.0, 3600.0)?;
+            in_range("operator.reentry_s", o.reentry_s, 0.0, 60.0)?;
         }
         if self.injects() && self.clock != ControllerClock::Measured {
             return Err(ConfigError::new("clock", "must be measured when faults are injected (the controller receives the elapsed time, not the nominal one)"));
@@ -743,7 +791,7 @@ impl FaultRuntime {
             payload_kg: 0.0,
             last_delivered: None,
             last_end_k: None,
-            reset_delay_samples: cfg.reset_delay_s.map(|d| (d / period).round() as u64),
+            reset_delay_samples: cfg.operator.map(|o| (o.reset_delay_s / period).round() as u64),
         };
         if let Some(r) = cfg.random {
             let first_k = (r.start_s / period).round() as u64;
@@ -1103,6 +1151,7 @@ mod tests {
     #[test]
     fn random_faults_are_seeded_and_count_jumps_do_not_accumulate() {
         let cfg = FaultConfig { clock: ControllerClock::Measured, random: Some(RandomFaults { mean_interval_s: 0.5, start_s: 0.0 }), ..FaultConfig::none() };
+        assert!(cfg.operator.is_none());
         let draw = |seed| {
             let mut rt = FaultRuntime::new(&cfg, 1.25e-3, 1e-4, seed).unwrap();
             let mut started = Vec::new();

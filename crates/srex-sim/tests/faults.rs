@@ -5,7 +5,7 @@
 
 use mstfl_core::{FaultKind, Signal};
 use srex_model::Subject;
-use srex_sim::faults::{ControllerClock, FaultConfig, Injection, RandomFaults, ScheduledFault, StepStatus, DEFAULT_RESET_DELAY_S};
+use srex_sim::faults::{ControllerClock, DEFAULT_RESET_DELAY_S, FaultConfig, Injection, Operator, RandomFaults, ScheduledFault, StepStatus};
 use srex_sim::*;
 
 const P: f64 = PAPER_SAMPLE_PERIOD_S;
@@ -147,6 +147,14 @@ fn a_dropout_repeats_the_frame_and_a_long_one_latches_until_the_operator_resets(
     assert_eq!(resets, vec![K0 + 40 + delay]);
     assert!(s[K0 + 19..=K0 + 40 + delay].iter().all(|x| x.latched.is_some()), "latched until the reset");
     assert!(s[K0 + 41 + delay].latched.is_none(), "the controller runs again after the reset");
+    // The operator brings the reference back from where the arm was at the reset.
+    let rec = &r.recording;
+    let after = K0 + 41 + delay;
+    assert!((rec.q_d[after] - rec.q_meas[after - 1]).amax() < 1e-6, "re-entry starts at the measured position");
+    let task_q = task.reference(rec.t[after]).q;
+    assert!((task_q - rec.q_meas[after - 1]).amax() > 1e-3, "the arm sagged away from the task while latched");
+    let done = after + (Operator::default().reentry_s / P).round() as usize + 1;
+    assert_eq!(rec.q_d[done], task.reference(rec.t[done]).q, "the task again after the re-entry");
     assert_eq!((r.supervision.counts.latches, r.supervision.counts.resets), (1, 1));
 }
 
@@ -243,7 +251,7 @@ fn plant_faults_change_the_motion_from_their_onset_only() {
 fn random_faults_are_seeded_and_keep_everything_finite() {
     let (mut c, task) = srex();
     c.duration_s = Some(4.0);
-    c.faults = FaultConfig { clock: ControllerClock::Measured, random: Some(RandomFaults { mean_interval_s: 0.1, start_s: 0.3 }), reset_delay_s: Some(0.1), ..FaultConfig::none() };
+    c.faults = FaultConfig { clock: ControllerClock::Measured, random: Some(RandomFaults { mean_interval_s: 0.1, start_s: 0.3 }), operator: Some(Operator::default()), ..FaultConfig::none() };
     let a = run(&c, &task).unwrap();
     let b = run(&c, &task).unwrap();
     assert_eq!(a.recording.q, b.recording.q);
@@ -279,8 +287,10 @@ fn the_configuration_is_validated_naming_the_field() {
     nominal.faults.clock = ControllerClock::Nominal;
     assert_eq!(run_err(nominal), "faults.clock");
     let mut reset = with(c, &[Injection::PowerLoss { duration_s: 0.1 }]);
-    reset.faults.reset_delay_s = Some(f64::INFINITY);
-    assert_eq!(run_err(reset), "faults.reset_delay_s");
+    reset.faults.operator = Some(Operator { reset_delay_s: f64::INFINITY, ..Operator::default() });
+    assert_eq!(run_err(reset), "faults.operator.reset_delay_s");
+    reset.faults.operator = Some(Operator { reentry_s: -1.0, ..Operator::default() });
+    assert_eq!(run_err(reset), "faults.operator.reentry_s");
     // The spasm and the payload need the drive train; a count jump needs an encoder.
     let ideal = RunConfig::paper(Subject::A, ControllerSpec::mstfltdc_paper(), 1);
     assert_eq!(run_err(with(ideal, &[Injection::Payload { mass_kg: 1.0 }])), "faults.scheduled[0].kind");
@@ -303,6 +313,26 @@ fn the_configuration_round_trips_through_json() {
     assert_eq!(json["scheduled"].as_array().unwrap().len(), 2);
     let back: FaultConfig = serde_json::from_value(json).unwrap();
     assert_eq!(back, cfg);
-    let too_many = serde_json::json!({"clock": "measured", "scheduled": vec![serde_json::json!({"start_s": 1.0, "kind": "power_loss", "duration_s": 0.1}); 17], "random": null, "reset_delay_s": null});
+    let too_many = serde_json::json!({"clock": "measured", "scheduled": vec![serde_json::json!({"start_s": 1.0, "kind": "power_loss", "duration_s": 0.1}); 17], "random": null, "operator": null});
     assert!(serde_json::from_value::<FaultConfig>(too_many).is_err());
+}
+
+/// The re-entry blend starts at the held position at rest, ends on the task, and its
+/// velocity and acceleration are the derivatives of its position (central differences).
+#[test]
+fn the_operators_reentry_blend_is_smooth_and_ends_on_the_task() {
+    let (_, task) = srex();
+    let op = Operator { reset_delay_s: 0.1, reentry_s: 0.8 };
+    let q_r = task.reference(0.0).q + nalgebra::SVector::<f64, 7>::repeat(0.2);
+    let t_r = 2.0;
+    let at = |t: f64| op.reentry(&task.reference(t), &q_r, t - t_r);
+    let start = at(t_r);
+    assert_eq!((start.q, start.qd), (q_r, nalgebra::SVector::zeros()));
+    assert_eq!(at(t_r + 0.8), task.reference(t_r + 0.8));
+    let h = 1e-5;
+    for t in [2.1, 2.4, 2.7] {
+        let (a, b, m) = (at(t - h), at(t + h), at(t));
+        assert!(((b.q - a.q) / (2.0 * h) - m.qd).amax() < 1e-6, "q̇ at {t}");
+        assert!(((b.qd - a.qd) / (2.0 * h) - m.qdd).amax() < 1e-4, "q̈ at {t}");
+    }
 }

@@ -1,0 +1,108 @@
+//! The fault campaign of `mstfl faults` (30 runs of 8 s on the analytic plant, ~30 s in a
+//! debug build on 2 cores): its thresholds, and `docs/faults-table.md` and the README's table
+//! are exactly its output.
+
+use srex_report::faults::{Campaign, CampaignOptions, FaultRow, campaign, table};
+use srex_sim::PAPER_SAMPLE_PERIOD_S as P;
+use srex_sim::faults::{Injection, standard_faults};
+
+/// The deployment configuration's torque-rate limit, N·m/s (mstfl-core's default).
+const RATE_LIMIT: f64 = 1000.0;
+/// The SREx's largest torque limit, N·m.
+const TAU_MAX: f64 = 40.0;
+/// Every fault but the count jump is back in the band within this time after its window, s.
+const RECOVERY_WITHIN_S: f64 = 1.0;
+
+fn rows_of<'a>(c: &'a Campaign, kind: &'a str) -> impl Iterator<Item = &'a FaultRow> + 'a {
+    c.rows.iter().filter(move |r| r.kind == kind)
+}
+
+/// Most rejected samples in a row a fault can cause (spike 1, dropout its length, capped at
+/// the 19 before the 20th event latches).
+fn rejected_in_a_row(f: &Injection) -> u64 {
+    match *f {
+        Injection::PositionSpike { .. } => 1,
+        Injection::Dropout { samples } => (samples as u64).min(19),
+        _ => 0,
+    }
+}
+
+#[test]
+fn the_campaign_meets_its_thresholds_and_the_docs_are_its_output() {
+    let c = campaign(&CampaignOptions::default(), &|_| {}).unwrap();
+    let faults = standard_faults();
+    assert_eq!(c.rows.len(), 2 * faults.len());
+
+    // No fault-free run raises an event; nothing is ever non-finite; the torque limits hold.
+    assert!(c.baselines.iter().all(|b| b.events == 0), "{:?}", c.baselines);
+    for r in &c.rows {
+        assert!(r.finite, "{} {}: a non-finite value", r.fault, r.subject);
+        assert!(r.max_tau_nm <= TAU_MAX + 1e-9, "{} {}: |τ| {}", r.fault, r.subject, r.max_tau_nm);
+    }
+
+    // Detection: what the supervision can see is seen at once (the first sample it can be
+    // seen at: a missed cycle at the next call, a stuck encoder when it reads again).
+    let detect = |kind: &str, what: &str, ms: f64| {
+        for r in rows_of(&c, kind) {
+            let d = r.detected.as_deref().unwrap_or("no");
+            assert!(d.starts_with(what), "{} {}: detected {d:?}, want {what:?}", r.fault, r.subject);
+            let t = r.time_to_detect_ms.unwrap_or(f64::INFINITY);
+            assert!((t - ms).abs() < 1e-9, "{} {}: detected after {t} ms, want {ms} ms", r.fault, r.subject);
+        }
+    };
+    // Rows are subject by subject, the faults in order within.
+    let with_fault = || c.rows.iter().zip(faults.iter().cycle());
+    for (r, f) in with_fault() {
+        assert_eq!(r.fault, f.label());
+        if let Injection::MissedCycles { cycles } = *f {
+            assert_eq!(r.detected.as_deref(), Some("late sample"), "{}", r.fault);
+            assert!((r.time_to_detect_ms.unwrap() - cycles as f64 * P * 1e3).abs() < 1e-9, "{} {}", r.fault, r.subject);
+        }
+    }
+    detect("position_spike", "jump on joint 3", 0.0);
+    detect("dropout", "stale frame", 0.0);
+    detect("count_jump", "latched: q̇ out of range on joint 3", 0.0);
+    detect("stuck_encoder", "latched: q̇ out of range on joint 3", 200.0);
+    // What it cannot see (inside the dt window, or acting beyond the sensors) it rides
+    // through without latching.
+    for kind in ["late_cycles", "velocity_noise", "amplifier_saturation", "power_loss", "comm_delay", "spasm", "payload"] {
+        for r in rows_of(&c, kind) {
+            assert!(!r.latched && r.resets == 0, "{} {}: latched", r.fault, r.subject);
+        }
+    }
+    // A dropout longer than 20 events latches; one operator reset suffices everywhere.
+    for r in rows_of(&c, "dropout") {
+        assert_eq!(r.latched, r.fault.contains("×40"), "{}", r.fault);
+    }
+    assert!(c.rows.iter().all(|r| r.resets <= 1), "one reset per fault");
+
+    // Torque rate: within the limit while running, except right after rejected samples, where
+    // the limit is applied over the time since the last accepted one (n rejected in a row:
+    // up to (n + 1)× the limit in one period).
+    for (r, f) in with_fault() {
+        let bound = RATE_LIMIT * (1 + rejected_in_a_row(f)) as f64 * (1.0 + 1e-9);
+        assert!(r.max_tau_rate_running_nm_s <= bound, "{} {}: running |τ̇| {} > {bound}", r.fault, r.subject, r.max_tau_rate_running_nm_s);
+    }
+
+    // Recovery: every fault but the count jump, within RECOVERY_WITHIN_S of its window's end;
+    // the count jump leaves a permanent 1000-count offset (1.8°) the controller cannot see.
+    for r in &c.rows {
+        if r.kind == "count_jump" {
+            assert!(!r.recovered, "{}: a permanent offset cannot be recovered", r.subject);
+            continue;
+        }
+        assert!(r.recovered, "{} {}: not recovered", r.fault, r.subject);
+        let t = r.time_to_recover_s.unwrap();
+        assert!(t <= RECOVERY_WITHIN_S, "{} {}: recovered after {t} s", r.fault, r.subject);
+    }
+
+    // The docs and the README hold exactly this table.
+    let md = table(&c);
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let doc = std::fs::read_to_string(format!("{root}/docs/faults-table.md")).unwrap();
+    assert!(doc == md, "docs/faults-table.md is not the campaign's output: regenerate it with `mstfl faults --out docs`\n{md}");
+    let readme = std::fs::read_to_string(format!("{root}/README.md")).unwrap();
+    for line in md.lines().filter(|l| !l.is_empty()) {
+        assert!(readme.contains(line), "README.md lacks the campaign's line {line:?}: copy docs/faults-table.md into its Faults section");
+    }
+}
