@@ -163,6 +163,31 @@ pub struct Campaign {
     pub rows: Vec<FaultRow>,
 }
 
+impl CampaignOptions {
+    /// Checks the options: `0 ≤ onset_s`, every fault's window plus [`RECOVERY_DWELL_S`] within
+    /// `duration_s` (else recovery could not be judged), `threads ≥ 1`, at least one subject;
+    /// errors name the option (`onset_s`, `faults[i]`, …).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if !(self.onset_s.is_finite() && self.onset_s >= 0.0) {
+            return Err(ConfigError::new("onset_s", format!("must be finite and >= 0 (got {})", self.onset_s)));
+        }
+        if self.threads == 0 {
+            return Err(ConfigError::new("threads", "must be at least 1"));
+        }
+        if self.subjects.is_empty() {
+            return Err(ConfigError::new("subjects", "must not be empty"));
+        }
+        let period = srex_sim::PAPER_SAMPLE_PERIOD_S;
+        for (i, f) in self.faults.iter().enumerate() {
+            let end = ScheduledFault::new(self.onset_s, *f).end_s(period);
+            if !(end + RECOVERY_DWELL_S <= self.duration_s) {
+                return Err(ConfigError::new(format!("faults[{i}]"), format!("{} ends at {end} s: the run (duration_s = {} s) must last {RECOVERY_DWELL_S} s longer to judge recovery", f.label(), self.duration_s)));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The campaign's run configuration for `subject` (no faults yet; the measured clock).
 pub fn base_config(subject: Subject, opts: &CampaignOptions) -> Result<RunConfig, ConfigError> {
     let c = RunConfig::srex(subject, ControllerSpec::mstfltdc_paper(), opts.seed);
@@ -254,6 +279,7 @@ fn first_detection(steps: &[StepStatus], k0: usize) -> Option<(usize, Fault, boo
 /// Runs the campaign: the baselines and every fault on every subject ([`run_count`] runs,
 /// `progress(label)` after each).
 pub fn campaign(opts: &CampaignOptions, progress: &(dyn Fn(&str) + Sync)) -> Result<Campaign, ConfigError> {
+    opts.validate()?;
     let period = srex_sim::PAPER_SAMPLE_PERIOD_S;
     let task = crate::reproduce::task_at_speed(1)?;
     let mut jobs = Vec::new();
@@ -303,7 +329,7 @@ pub fn campaign(opts: &CampaignOptions, progress: &(dyn Fn(&str) + Sync)) -> Res
             let k_end = ((end_s / period).round() as usize).max(k0);
             let latched_at_end = r.supervision.steps.last().is_some_and(|s| s.latched.is_some());
             // The last sample at or after the window's end whose error is outside the band.
-            let last_out = s.error_deg.iter().enumerate().skip(k_end - k0).filter(|(_, e)| **e > band).map(|(i, _)| i + k0).last();
+            let last_out = s.error_deg.iter().enumerate().skip(k_end - k0).rev().find(|(_, e)| **e > band).map(|(i, _)| i + k0);
             let dwell = (RECOVERY_DWELL_S / period).round() as usize;
             let recovered = !latched_at_end && last_out.is_none_or(|k| k + 1 + dwell <= r.recording.len());
             let time_to_recover_s = recovered.then(|| last_out.map_or(0.0, |k| ((k + 1) as f64 * period - end_s).max(0.0)));

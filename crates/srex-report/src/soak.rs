@@ -40,6 +40,9 @@ pub const FIRST_FAULT_S: f64 = 3.0;
 pub const RSS_GROWTH_BOUND_KIB: i64 = 8 * 1024;
 
 /// A task repeated lap after lap: `reference(t) = task.reference(t mod lap)`, for `duration` s.
+/// The triangle starts and ends at rest at its first vertex; its joint reference closes to
+/// 4·10⁻⁶ rad (the CLIK's residual, below the SREx's encoder count of 3·10⁻⁵ rad), so the
+/// wrap is no step for the controller.
 pub struct Looped<'a> {
     /// The lap.
     pub task: &'a TriangleTask<N>,

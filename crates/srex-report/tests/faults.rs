@@ -1,9 +1,12 @@
 //! The fault campaign of `mstfl faults` (30 runs of 8 s on the analytic plant, ~30 s in a
 //! debug build on 2 cores): its thresholds, and `docs/faults-table.md` and the README's table
-//! are exactly its output.
+//! are exactly its output. Also the soak's looped task (the soak itself runs alone in
+//! `soak.rs`, where the process's memory is its own).
 
 use srex_report::faults::{Campaign, CampaignOptions, FaultRow, campaign, table};
+use srex_report::soak::Looped;
 use srex_sim::PAPER_SAMPLE_PERIOD_S as P;
+use srex_sim::Trajectory;
 use srex_sim::faults::{Injection, standard_faults};
 
 /// The deployment configuration's torque-rate limit, N·m/s (mstfl-core's default).
@@ -106,3 +109,26 @@ fn the_campaign_meets_its_thresholds_and_the_docs_are_its_output() {
         assert!(readme.contains(line), "README.md lacks the campaign's line {line:?}: copy docs/faults-table.md into its Faults section");
     }
 }
+
+#[test]
+fn options_that_cannot_judge_recovery_are_rejected_naming_the_option() {
+    let bad = |o: CampaignOptions| o.validate().unwrap_err().field;
+    assert_eq!(bad(CampaignOptions { onset_s: f64::NAN, ..Default::default() }), "onset_s");
+    assert_eq!(bad(CampaignOptions { duration_s: 3.5, ..Default::default() }), "faults[0]");
+    assert_eq!(bad(CampaignOptions { threads: 0, ..Default::default() }), "threads");
+    assert_eq!(bad(CampaignOptions { subjects: vec![], ..Default::default() }), "subjects");
+    assert!(CampaignOptions::default().validate().is_ok());
+}
+
+#[test]
+fn the_looped_lap_closes_below_an_encoder_count() {
+    let lap = srex_report::reproduce::task_at_speed(1).unwrap();
+    let looped = Looped { task: &lap, duration_s: 3600.0 };
+    let (end, start) = (looped.reference(15.0 - 1e-9), looped.reference(15.0));
+    assert_eq!(start, lap.reference(0.0));
+    assert!((end.q - start.q).amax() < std::f64::consts::TAU / 200_000.0, "{:e}", (end.q - start.q).amax());
+    // The CLIK correction leaves a residual speed far below the velocity quantum (0.025 rad/s).
+    assert!((end.qd - start.qd).amax() < 1e-3, "{:e}", (end.qd - start.qd).amax());
+    assert_eq!(looped.duration(), 3600.0);
+}
+

@@ -1,4 +1,4 @@
-//! The soak of `mstfl soak` in its short form (60 s simulated, ~8 s in a debug build): random
+//! The soak of `mstfl soak` in its short form (60 s simulated, ~15 s in a debug build): random
 //! faults throughout, no non-finite value, bounded controller state, flat resident memory.
 //! Its own test binary, so the process's memory is this run's alone. The full hour is the
 //! documented command `mstfl soak --duration-s 3600` (README, Faults).

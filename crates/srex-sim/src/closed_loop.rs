@@ -13,7 +13,8 @@
 //!
 //! A controller fault (e.g. the state left its sanity range: an unstable run) is recorded in
 //! [`RunResult::fault`]; the run then continues with the controller's safe torque so the log
-//! shows what happened.
+//! shows what happened (or, with injected faults and an operator, until the operator resets
+//! it: [`crate::faults`]; what the supervision reported is in [`RunResult::supervision`]).
 
 use crate::config::{ControllerSpec, N, NominalSpec, PlantKind, RunConfig};
 use crate::error::ConfigError;

@@ -15,7 +15,7 @@
 //! | joint loads | [`Friction`], [`DisturbanceConfig`], [`Disturbance`], [`JointLoads`] |
 //! | sensors | [`SensorConfig`], [`Sensor`] (yields the core's [`mstfl_core::Measurement`]) |
 //! | tasks | [`Trajectory`] (yields the core's [`mstfl_core::Reference`]), [`TriangleTask`], [`JointSineTask`], [`MinJerk`] |
-//! | faults | [`faults`]: [`FaultConfig`] ([`RunConfig::faults`]), [`Injection`], [`ScheduledFault`], [`faults::RandomFaults`], [`ControllerClock`]; what the controller's supervision did: [`SupervisionLog`] ([`RunResult::supervision`]) |
+//! | faults | [`faults`]: [`FaultConfig`] ([`RunConfig::faults`]), [`Injection`], [`ScheduledFault`], [`faults::RandomFaults`], [`faults::Operator`] (resets a latched controller, re-enters the task), [`ControllerClock`]; what the controller's supervision did: [`SupervisionLog`] ([`RunResult::supervision`]) |
 //! | recording and metrics | [`Recording`], [`Sample`], [`JOINT_SIGNALS`], [`Metrics`], [`Stability`] (why a run is unstable) |
 //!
 //! Every random draw is seeded (ChaCha8) from the run's one master seed, so a run is

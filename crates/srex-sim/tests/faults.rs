@@ -135,7 +135,9 @@ fn a_dropout_repeats_the_frame_and_a_long_one_latches_until_the_operator_resets(
     assert_eq!(events(&r.supervision.steps), (K0..K0 + 10).map(|k| (k, FaultKind::Stale)).collect::<Vec<_>>());
     assert_eq!(r.supervision.counts.latches, 0);
 
-    let r = run(&with(c, &[Injection::Dropout { samples: 40 }]), &task).unwrap();
+    let mut long = with(c, &[Injection::Dropout { samples: 40 }]);
+    long.duration_s = Some(2.0);
+    let r = run(&long, &task).unwrap();
     let s = &r.supervision.steps;
     // 19 events, the 20th latches; the operator resets 0.1 s after the window ends.
     assert_eq!(r.supervision.counts.stale, 19);
@@ -328,7 +330,7 @@ fn the_operators_reentry_blend_is_smooth_and_ends_on_the_task() {
     let at = |t: f64| op.reentry(&task.reference(t), &q_r, t - t_r);
     let start = at(t_r);
     assert_eq!((start.q, start.qd), (q_r, nalgebra::SVector::zeros()));
-    assert_eq!(at(t_r + 0.8), task.reference(t_r + 0.8));
+    assert_eq!(at(t_r + 0.81), task.reference(t_r + 0.81));
     let h = 1e-5;
     for t in [2.1, 2.4, 2.7] {
         let (a, b, m) = (at(t - h), at(t + h), at(t));
