@@ -3,6 +3,7 @@
 
 use crate::convert::{any_n, mat_finite, mat_out, match_n, vec_out, with_n};
 use crate::errors::gain_error;
+use crate::exclusive::Exclusive;
 use crate::gains::params;
 use mstfl_core::check::{Condition, LyapunovAnalysis, PerturbationBound};
 use mstfl_core::{GainCheckInput, GainReport, TdeCondition};
@@ -270,8 +271,14 @@ pub fn check_gains(py: Python<'_>, input: Option<PyGainCheckInput>) -> PyResult<
 /// The TDE condition for a constant nominal M̄ = diag(m_bar): observe mass matrices M(q)
 /// ((n, n) array-likes), then read the spectral radius of I − M⁻¹(kM̄) with `radius(k)`.
 /// `m_bar` is an array-like (n,) (n = 1 to 16) or a number with `n=` (default 7).
-#[pyclass(name = "TdeCondition", module = "mstfl")]
-pub struct PyTdeCondition(AnyTde);
+/// Stateful (the observed matrices): a call made while another thread's call on the same
+/// object has not returned raises ConcurrentUseError (a RuntimeError); use one per thread or
+/// a lock.
+#[pyclass(name = "TdeCondition", module = "mstfl", frozen)]
+pub struct PyTdeCondition {
+    inner: Exclusive<AnyTde>,
+    n: usize,
+}
 
 type TdeN<const N: usize> = TdeCondition<f64, N>;
 any_n!(#[doc = "A TDE condition of any joint count."] AnyTde = TdeN);
@@ -289,39 +296,46 @@ where
 impl PyTdeCondition {
     #[new]
     #[pyo3(signature = (m_bar, *, n=None))]
-    fn new(py: Python<'_>, m_bar: &Bound<'_, PyAny>, n: Option<usize>) -> PyResult<Self> {
+    fn new(py: Python<'_>, m_bar: &Bound<'_, PyAny>, #[pyo3(from_py_with = crate::ints::opt_joint_count)] n: Option<usize>) -> PyResult<Self> {
         let (n, [m]) = params(py, n, [("m_bar", m_bar)])?;
-        with_n!(py, n, "TdeCondition", N => Ok(Self(TdeCondition::<f64, N>::new(m.vector()).into())))
+        let inner: AnyTde = with_n!(py, n, "TdeCondition", N => Ok(TdeCondition::<f64, N>::new(m.vector()).into()))?;
+        Ok(Self { n: inner.n(), inner: Exclusive::new(inner, "TdeCondition") })
     }
     /// Adds one mass matrix (n, n); False (and ignored) if it is not positive definite.
-    fn observe(&mut self, mass: &Bound<'_, PyAny>) -> PyResult<bool> {
-        match_n!(AnyTde, &mut self.0, t => observe_n(t, mass))
+    fn observe(&self, py: Python<'_>, mass: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let mut inner = self.inner.lock(py, "observe")?;
+        match_n!(AnyTde, &mut *inner, t => observe_n(t, mass))
     }
     /// Joint count.
     #[getter]
     fn n(&self) -> usize {
-        self.0.n()
+        self.n
     }
     /// Number of matrices observed.
     #[getter]
-    fn samples(&self) -> usize {
-        match_n!(AnyTde, &self.0, t => t.samples())
+    fn samples(&self, py: Python<'_>) -> PyResult<usize> {
+        let inner = self.inner.lock(py, "samples")?;
+        Ok(match_n!(AnyTde, &*inner, t => t.samples()))
     }
     /// (μ_min, μ_max) of M⁻¹M̄ seen so far.
-    fn mu_range(&self) -> (f64, f64) {
-        match_n!(AnyTde, &self.0, t => t.mu_range())
+    fn mu_range(&self, py: Python<'_>) -> PyResult<(f64, f64)> {
+        let inner = self.inner.lock(py, "mu_range")?;
+        Ok(match_n!(AnyTde, &*inner, t => t.mu_range()))
     }
     /// Largest spectral radius of I − M⁻¹(k M̄) over the observed matrices.
     #[pyo3(signature = (scale=1.0))]
-    fn radius(&self, scale: f64) -> f64 {
-        match_n!(AnyTde, &self.0, t => t.radius(scale))
+    fn radius(&self, py: Python<'_>, scale: f64) -> PyResult<f64> {
+        let inner = self.inner.lock(py, "radius")?;
+        Ok(match_n!(AnyTde, &*inner, t => t.radius(scale)))
     }
     /// Largest scale k with radius ≤ 1 − margin, or None.
-    fn max_scale(&self, margin: f64) -> Option<f64> {
-        match_n!(AnyTde, &self.0, t => t.max_scale(margin))
+    fn max_scale(&self, py: Python<'_>, margin: f64) -> PyResult<Option<f64>> {
+        let inner = self.inner.lock(py, "max_scale")?;
+        Ok(match_n!(AnyTde, &*inner, t => t.max_scale(margin)))
     }
     /// (k*, radius) minimising the radius, or None.
-    fn best_scale(&self) -> Option<(f64, f64)> {
-        match_n!(AnyTde, &self.0, t => t.best_scale())
+    fn best_scale(&self, py: Python<'_>) -> PyResult<Option<(f64, f64)>> {
+        let inner = self.inner.lock(py, "best_scale")?;
+        Ok(match_n!(AnyTde, &*inner, t => t.best_scale()))
     }
 }

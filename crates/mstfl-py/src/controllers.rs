@@ -4,6 +4,7 @@
 
 use crate::convert::{PerJoint, any_n, joint_count, match_n, out_fields, vec_any, vec_out, with_n, write_fields};
 use crate::errors::{controller_fault, gain_error, kind_name, signal_names};
+use crate::exclusive::Exclusive;
 use crate::gains::{AnyMstflGains, AnyPdGains, AnyPidGains, AnyStsmcGains, PyMstflGains, PyPdGains, PyPidGains, PyStsmcGains, params, per_joint_class};
 use crate::model::{AnyModel, PyModel};
 use mstfl_core::{Config, ConstantInertia, Control, Ctc, Fault, Limits, Measurement, Mstfltdc, Output, Pid, Reference, SafeTorque, Stsmc, Tdc};
@@ -67,7 +68,7 @@ per_joint_class!(PyLimits, AnyLimits, "Limits", field, [
         qd_max: Option<&Bound<'_, PyAny>>,
         qdd_max: Option<&Bound<'_, PyAny>>,
         dt_max: Option<f64>,
-        n: Option<usize>,
+        #[pyo3(from_py_with = crate::ints::opt_joint_count)] n: Option<usize>,
     ) -> PyResult<Self> {
         const NAMES: [&str; 7] = ["tau_max", "tau_rate_max", "integral_max", "q_min", "q_max", "qd_max", "qdd_max"];
         let objs = [tau_max, tau_rate_max, integral_max, q_min, q_max, qd_max, qdd_max];
@@ -82,7 +83,7 @@ per_joint_class!(PyLimits, AnyLimits, "Limits", field, [
     /// Default limits with a torque saturation (N·m, number or (n,)).
     #[staticmethod]
     #[pyo3(signature = (tau_max, *, n=None))]
-    fn with_tau_max(py: Python<'_>, tau_max: &Bound<'_, PyAny>, n: Option<usize>) -> PyResult<Self> {
+    fn with_tau_max(py: Python<'_>, tau_max: &Bound<'_, PyAny>, #[pyo3(from_py_with = crate::ints::opt_joint_count)] n: Option<usize>) -> PyResult<Self> {
         let (n, [t]) = params(py, n, [("tau_max", tau_max)])?;
         let mut p: [Option<PerJoint>; 7] = Default::default();
         p[0] = Some(t);
@@ -119,7 +120,7 @@ pub struct PyConfig {
     limits: Option<PyLimits>,
     tde_cutoff_hz: f64,
     safe_torque: PySafeTorque,
-    actuation_delay_samples: i64,
+    actuation_delay_samples: usize,
     tde_velocity: mstfl_core::TdeVelocity,
 }
 
@@ -129,6 +130,12 @@ fn tde_velocity_name(v: mstfl_core::TdeVelocity) -> &'static str {
         mstfl_core::TdeVelocity::Sampled => "sampled",
         mstfl_core::TdeVelocity::PositionDifference => "position_difference",
     }
+}
+
+/// `Config(actuation_delay_samples=...)`: a negative (or huge) int cannot reach the core's
+/// `usize`; it is mapped past the maximum so the core's own check names the field (GainError).
+fn delay_samples_arg(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    crate::ints::saturating_usize(obj, "actuation_delay_samples")
 }
 
 impl PyConfig {
@@ -143,10 +150,7 @@ impl PyConfig {
             PySafeTorque::Zero => SafeTorque::Zero,
             PySafeTorque::HoldGravity => SafeTorque::HoldGravity,
         };
-        // A negative delay cannot reach the core's `usize`: map it past the maximum so the
-        // core's own check names the field.
-        let actuation_delay_samples = usize::try_from(c.actuation_delay_samples).unwrap_or(usize::MAX);
-        let config = Config { limits, tde_cutoff_hz: c.tde_cutoff_hz, safe_torque, actuation_delay_samples, tde_velocity: c.tde_velocity };
+        let config = Config { limits, tde_cutoff_hz: c.tde_cutoff_hz, safe_torque, actuation_delay_samples: c.actuation_delay_samples, tde_velocity: c.tde_velocity };
         config.validate().map_err(|e| gain_error(py, e))?;
         Ok(config)
     }
@@ -156,7 +160,7 @@ impl PyConfig {
 impl PyConfig {
     #[new]
     #[pyo3(signature = (limits=None, tde_cutoff_hz=0.0, safe_torque=PySafeTorque::Zero, actuation_delay_samples=0, tde_velocity="sampled"))]
-    fn new(py: Python<'_>, limits: Option<PyLimits>, tde_cutoff_hz: f64, safe_torque: PySafeTorque, actuation_delay_samples: i64, tde_velocity: &str) -> PyResult<Self> {
+    fn new(py: Python<'_>, limits: Option<PyLimits>, tde_cutoff_hz: f64, safe_torque: PySafeTorque, #[pyo3(from_py_with = delay_samples_arg)] actuation_delay_samples: usize, tde_velocity: &str) -> PyResult<Self> {
         let tde_velocity = match tde_velocity {
             "sampled" => mstfl_core::TdeVelocity::Sampled,
             "position_difference" => mstfl_core::TdeVelocity::PositionDifference,
@@ -184,7 +188,7 @@ impl PyConfig {
     }
     /// Actuation delay d the TDE compensates, control periods.
     #[getter]
-    fn actuation_delay_samples(&self) -> i64 {
+    fn actuation_delay_samples(&self) -> usize {
         self.actuation_delay_samples
     }
     /// "sampled" or "position_difference".
@@ -204,7 +208,7 @@ pub struct PyConstantInertia(pub AnyConstantInertia);
 per_joint_class!(PyConstantInertia, AnyConstantInertia, "ConstantInertia", method, [m_bar: "kg·m²"], {
     #[new]
     #[pyo3(signature = (m_bar, *, n=None))]
-    fn new(py: Python<'_>, m_bar: &Bound<'_, PyAny>, n: Option<usize>) -> PyResult<Self> {
+    fn new(py: Python<'_>, m_bar: &Bound<'_, PyAny>, #[pyo3(from_py_with = crate::ints::opt_joint_count)] n: Option<usize>) -> PyResult<Self> {
         let (n, [m]) = params(py, n, [("m_bar", m_bar)])?;
         with_n!(py, n, "ConstantInertia", N => ConstantInertia::<f64, N>::new(m.vector()).map(|c| Self(c.into())).map_err(|e| gain_error(py, e)))
     }
@@ -393,11 +397,18 @@ macro_rules! controller_class {
         #[doc = "joint count n is the gains'; the nominal and `config.limits` must have the same. A"]
         #[doc = "non-finite or out-of-range input (or dt) raises ControllerFault (signal, joint, kind, safe"]
         #[doc = "torque .tau) and latches the fault until `reset()`; a wrong shape raises ArrayError."]
-        #[pyclass(name = $name, module = "mstfl")]
+        #[doc = ""]
+        #[doc = "Threads: a controller is stateful and serves one caller at a time. A call made while"]
+        #[doc = "another thread's call on the same controller has not returned raises"]
+        #[doc = "ConcurrentUseError (a RuntimeError) and leaves the state alone; use one controller per"]
+        #[doc = "thread, or serialise the calls with a lock. Different controllers run in parallel."]
+        #[pyclass(name = $name, module = "mstfl", frozen)]
         pub struct $py_ty {
-            inner: AnyCtl,
+            inner: Exclusive<AnyCtl>,
             gains: $gains_py,
             nominal: &'static str,
+            n: usize,
+            law_name: &'static str,
         }
 
         #[pymethods]
@@ -416,7 +427,8 @@ macro_rules! controller_class {
                     let (c, kind) = make(py, *g, nominal, config.as_ref())?;
                     (AnyCtl::from(c), kind)
                 });
-                Ok(Self { inner, gains, nominal: kind })
+                let (n, law_name) = (inner.n(), match_n!(AnyCtl, &inner, c => c.law.name()));
+                Ok(Self { inner: Exclusive::new(inner, $name), gains, nominal: kind, n, law_name })
             }
 
             /// One control step: returns the commanded torque τ (N·m, shape (n,)), written into
@@ -424,7 +436,7 @@ macro_rules! controller_class {
             #[pyo3(signature = (q, qd, q_d, qd_d, qdd_d, dt=mstfl_core::PAPER_SAMPLE_PERIOD_S, *, out=None))]
             #[allow(clippy::too_many_arguments)]
             fn step<'py>(
-                &mut self,
+                &self,
                 py: Python<'py>,
                 q: &Bound<'py, PyAny>,
                 qd: &Bound<'py, PyAny>,
@@ -434,7 +446,8 @@ macro_rules! controller_class {
                 dt: f64,
                 out: Option<&Bound<'py, PyAny>>,
             ) -> PyResult<Bound<'py, PyAny>> {
-                match_n!(AnyCtl, &mut self.inner, c => {
+                let mut inner = self.inner.lock(py, "step")?;
+                match_n!(AnyCtl, &mut *inner, c => {
                     let dst = out.map(|o| out_fields(o, c.law_n())).transpose()?;
                     let tau = &c.step(py, [q, qd, q_d, qd_d, qdd_d], dt)?.tau;
                     match (out, dst) {
@@ -451,7 +464,7 @@ macro_rules! controller_class {
             #[pyo3(signature = (q, qd, q_d, qd_d, qdd_d, dt=mstfl_core::PAPER_SAMPLE_PERIOD_S))]
             #[allow(clippy::too_many_arguments)]
             fn step_terms(
-                &mut self,
+                &self,
                 py: Python<'_>,
                 q: &Bound<'_, PyAny>,
                 qd: &Bound<'_, PyAny>,
@@ -460,28 +473,33 @@ macro_rules! controller_class {
                 qdd_d: &Bound<'_, PyAny>,
                 dt: f64,
             ) -> PyResult<PyOutput> {
-                match_n!(AnyCtl, &mut self.inner, c => c.step(py, [q, qd, q_d, qd_d, qdd_d], dt).map(|o| PyOutput((*o).into())))
+                let mut inner = self.inner.lock(py, "step_terms")?;
+                match_n!(AnyCtl, &mut *inner, c => c.step(py, [q, qd, q_d, qd_d, qdd_d], dt).map(|o| PyOutput((*o).into())))
             }
 
             /// Clears all state (TDE history, integrals, rate-limit memory, fault latch, last_output).
-            fn reset(&mut self) {
-                match_n!(AnyCtl, &mut self.inner, c => {
+            fn reset(&self, py: Python<'_>) -> PyResult<()> {
+                let mut inner = self.inner.lock(py, "reset")?;
+                match_n!(AnyCtl, &mut *inner, c => {
                     c.law.reset();
                     c.has_last = false;
-                })
+                });
+                Ok(())
             }
 
             /// The breakdown of the last step (None before the first step, after a step that raised
             /// ControllerFault, and after reset()).
             #[getter]
-            fn last_output(&self) -> Option<PyOutput> {
-                match_n!(AnyCtl, &self.inner, c => c.has_last.then(|| PyOutput(c.out.into())))
+            fn last_output(&self, py: Python<'_>) -> PyResult<Option<PyOutput>> {
+                let inner = self.inner.lock(py, "last_output")?;
+                Ok(match_n!(AnyCtl, &*inner, c => c.has_last.then(|| PyOutput(c.out.into()))))
             }
 
             /// The latched fault, or None.
             #[getter]
-            fn fault(&self) -> Option<PyFault> {
-                match_n!(AnyCtl, &self.inner, c => c.law.fault().map(PyFault))
+            fn fault(&self, py: Python<'_>) -> PyResult<Option<PyFault>> {
+                let inner = self.inner.lock(py, "fault")?;
+                Ok(match_n!(AnyCtl, &*inner, c => c.law.fault().map(PyFault)))
             }
 
             /// The gains.
@@ -493,13 +511,13 @@ macro_rules! controller_class {
             /// Joint count.
             #[getter]
             fn n(&self) -> usize {
-                self.inner.n()
+                self.n
             }
 
             /// Law name, e.g. "MSTFLTDC".
             #[getter]
             fn name(&self) -> &'static str {
-                match_n!(AnyCtl, &self.inner, c => c.law.name())
+                self.law_name
             }
 
             /// Benchmark hook: `iterations` steps on these inputs in a Rust loop (the controller
@@ -507,7 +525,7 @@ macro_rules! controller_class {
             #[pyo3(signature = (q, qd, q_d, qd_d, qdd_d, dt, iterations))]
             #[allow(clippy::too_many_arguments)]
             fn _bench_step_ns(
-                &mut self,
+                &self,
                 py: Python<'_>,
                 q: &Bound<'_, PyAny>,
                 qd: &Bound<'_, PyAny>,
@@ -515,16 +533,17 @@ macro_rules! controller_class {
                 qd_d: &Bound<'_, PyAny>,
                 qdd_d: &Bound<'_, PyAny>,
                 dt: f64,
-                iterations: usize,
+                #[pyo3(from_py_with = crate::ints::iterations)] iterations: usize,
             ) -> PyResult<f64> {
-                match_n!(AnyCtl, &mut self.inner, c => c.bench_ns(py, [q, qd, q_d, qd_d, qdd_d], dt, iterations))
+                let mut inner = self.inner.lock(py, "_bench_step_ns")?;
+                match_n!(AnyCtl, &mut *inner, c => c.bench_ns(py, [q, qd, q_d, qd_d, qdd_d], dt, iterations))
             }
 
             /// Benchmark hook: a method that does nothing (the cost of a trivial call).
             fn _noop(&self) {}
 
             fn __repr__(&self) -> String {
-                format!("{}(gains=..., nominal={}, n={})", $name, self.nominal, self.inner.n())
+                format!("{}(gains=..., nominal={}, n={})", $name, self.nominal, self.n)
             }
         }
     };

@@ -134,7 +134,7 @@ macro_rules! with_n_impl {
 pub(crate) use with_n_impl;
 
 /// `ArrayError`: `what` has `n` joints, outside `1..=MAX_N`.
-pub fn joint_count_error(py: Python<'_>, what: &str, n: usize) -> PyErr {
+pub fn joint_count_error(py: Python<'_>, what: &str, n: impl core::fmt::Display) -> PyErr {
     errors::array_error(py, format!("{what}: {n} joints; the Python bindings are compiled for 1 to {MAX_N} joints"))
 }
 

@@ -11,7 +11,8 @@
 //! ├── ConfigError(MstflError, ValueError)       .field
 //! ├── ModelError(MstflError, ValueError)
 //! │   └── UrdfError(ModelError)
-//! └── LogError(MstflError, OSError)             .filename
+//! ├── LogError(MstflError, OSError)             .filename
+//! └── ConcurrentUseError(MstflError, RuntimeError)  .type_name, .method
 //! ```
 
 use crate::convert::slice_out;
@@ -39,10 +40,22 @@ error_class!(model_error_class, "ModelError");
 error_class!(urdf_error_class, "UrdfError");
 error_class!(log_error_class, "LogError");
 error_class!(config_error_class, "ConfigError");
+error_class!(concurrent_use_class, "ConcurrentUseError");
 
 /// `mstfl.ConfigError` from srex-sim's configuration check: `.field` is the field's path.
 pub fn config_error(py: Python<'_>, e: &srex_sim::ConfigError) -> PyErr {
     instantiate(config_error_class(py), |c| c.call1((e.to_string(), e.field.clone())))
+}
+
+/// `mstfl.ConcurrentUseError` (a `RuntimeError`): `type_name.method` was called while another
+/// call on the same object had not returned (another thread; see `exclusive.rs`).
+pub fn concurrent_use_error(py: Python<'_>, type_name: &'static str, method: &'static str) -> PyErr {
+    let message = format!(
+        "{type_name}.{method}: this {type_name} is in use by another thread (a call on it has not returned); \
+         it keeps state from call to call, so calls from several threads would interleave it: \
+         use one {type_name} per thread, or serialise the calls with a lock"
+    );
+    instantiate(concurrent_use_class(py), |c| c.call1((message, type_name, method)))
 }
 
 fn instantiate<'py>(cls: PyResult<&Bound<'py, PyType>>, args: impl FnOnce(&Bound<'py, PyType>) -> PyResult<Bound<'py, PyAny>>) -> PyErr {

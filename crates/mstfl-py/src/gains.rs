@@ -101,7 +101,7 @@ per_joint_class!(PyMstflGains, AnyMstflGains, "MstflGains", method, [rho: "1/s",
         delta: &Bound<'_, PyAny>,
         alpha: &Bound<'_, PyAny>,
         p: &Bound<'_, PyAny>,
-        n: Option<usize>,
+        #[pyo3(from_py_with = crate::ints::opt_joint_count)] n: Option<usize>,
     ) -> PyResult<Self> {
         let (n, [r, l1, l2, d, a, pp]) = params(py, n, [("rho", rho), ("lambda1", lambda1), ("lambda2", lambda2), ("delta", delta), ("alpha", alpha), ("p", p)])?;
         with_n!(py, n, "MstflGains", N => MstflGains::<f64, N>::new(r.vector(), l1.vector(), l2.vector(), d.vector(), a.vector(), pp.vector())
@@ -111,14 +111,14 @@ per_joint_class!(PyMstflGains, AnyMstflGains, "MstflGains", method, [rho: "1/s",
     /// Table 1 of the paper on every joint: ρ = 3.2, λ₁ = 10, λ₂ = 2, δ = 0.5, α = 1/2, p = 15.
     #[staticmethod]
     #[pyo3(signature = (n=7))]
-    fn paper(py: Python<'_>, n: usize) -> PyResult<Self> {
+    fn paper(py: Python<'_>, #[pyo3(from_py_with = crate::ints::joint_count)] n: usize) -> PyResult<Self> {
         with_n!(py, n, "n", N => Ok(Self(MstflGains::<f64, N>::paper().into())))
     }
     /// The same scalar gains on every one of `n` joints.
     #[staticmethod]
     #[pyo3(signature = (rho, lambda1, lambda2, delta, alpha, p, n=7))]
     #[allow(clippy::too_many_arguments)]
-    fn uniform(py: Python<'_>, rho: f64, lambda1: f64, lambda2: f64, delta: f64, alpha: f64, p: f64, n: usize) -> PyResult<Self> {
+    fn uniform(py: Python<'_>, rho: f64, lambda1: f64, lambda2: f64, delta: f64, alpha: f64, p: f64, #[pyo3(from_py_with = crate::ints::joint_count)] n: usize) -> PyResult<Self> {
         with_n!(py, n, "n", N => MstflGains::<f64, N>::uniform(rho, lambda1, lambda2, delta, alpha, p).map(|g| Self(g.into())).map_err(|e| gain_error(py, e)))
     }
 });
@@ -132,20 +132,20 @@ pub struct PyStsmcGains(pub AnyStsmcGains);
 per_joint_class!(PyStsmcGains, AnyStsmcGains, "StsmcGains", method, [rho: "1/s", lambda1: "–", lambda2: "–"], {
     #[new]
     #[pyo3(signature = (rho, lambda1, lambda2, *, n=None))]
-    fn new(py: Python<'_>, rho: &Bound<'_, PyAny>, lambda1: &Bound<'_, PyAny>, lambda2: &Bound<'_, PyAny>, n: Option<usize>) -> PyResult<Self> {
+    fn new(py: Python<'_>, rho: &Bound<'_, PyAny>, lambda1: &Bound<'_, PyAny>, lambda2: &Bound<'_, PyAny>, #[pyo3(from_py_with = crate::ints::opt_joint_count)] n: Option<usize>) -> PyResult<Self> {
         let (n, [r, l1, l2]) = params(py, n, [("rho", rho), ("lambda1", lambda1), ("lambda2", lambda2)])?;
         with_n!(py, n, "StsmcGains", N => StsmcGains::<f64, N>::new(r.vector(), l1.vector(), l2.vector()).map(|g| Self(g.into())).map_err(|e| gain_error(py, e)))
     }
     /// Table 1's ρ = 3.2, λ₁ = 10, λ₂ = 2 on `n` joints (the paper gives no STSMC gains).
     #[staticmethod]
     #[pyo3(signature = (n=7))]
-    fn paper(py: Python<'_>, n: usize) -> PyResult<Self> {
+    fn paper(py: Python<'_>, #[pyo3(from_py_with = crate::ints::joint_count)] n: usize) -> PyResult<Self> {
         with_n!(py, n, "n", N => Ok(Self(StsmcGains::<f64, N>::paper().into())))
     }
     /// The same gains on every one of `n` joints.
     #[staticmethod]
     #[pyo3(signature = (rho, lambda1, lambda2, n=7))]
-    fn uniform(py: Python<'_>, rho: f64, lambda1: f64, lambda2: f64, n: usize) -> PyResult<Self> {
+    fn uniform(py: Python<'_>, rho: f64, lambda1: f64, lambda2: f64, #[pyo3(from_py_with = crate::ints::joint_count)] n: usize) -> PyResult<Self> {
         with_n!(py, n, "n", N => StsmcGains::<f64, N>::uniform(rho, lambda1, lambda2).map(|g| Self(g.into())).map_err(|e| gain_error(py, e)))
     }
 });
@@ -170,7 +170,7 @@ where
 per_joint_class!(PyPdGains, AnyPdGains, "PdGains", method, [kp: "1/s²", kd: "1/s"], {
     #[new]
     #[pyo3(signature = (kp=None, kd=None, *, n=None))]
-    fn new(py: Python<'_>, kp: Option<&Bound<'_, PyAny>>, kd: Option<&Bound<'_, PyAny>>, n: Option<usize>) -> PyResult<Self> {
+    fn new(py: Python<'_>, kp: Option<&Bound<'_, PyAny>>, kd: Option<&Bound<'_, PyAny>>, #[pyo3(from_py_with = crate::ints::opt_joint_count)] n: Option<usize>) -> PyResult<Self> {
         let kp = kp.map(|o| PerJoint::extract(o, "kp")).transpose()?;
         let kd = kd.map(|o| PerJoint::extract(o, "kd")).transpose()?;
         let n = joint_count(py, n, &[("kp", kp.as_ref()), ("kd", kd.as_ref())])?;
@@ -179,7 +179,7 @@ per_joint_class!(PyPdGains, AnyPdGains, "PdGains", method, [kp: "1/s²", kd: "1/
     /// Critically damped error dynamics ë + 2ωė + ω²e = 0 on every one of `n` joints (ω in rad/s).
     #[staticmethod]
     #[pyo3(signature = (omega, n=7))]
-    fn critically_damped(py: Python<'_>, omega: f64, n: usize) -> PyResult<Self> {
+    fn critically_damped(py: Python<'_>, omega: f64, #[pyo3(from_py_with = crate::ints::joint_count)] n: usize) -> PyResult<Self> {
         with_n!(py, n, "n", N => PdGains::<f64, N>::critically_damped(omega).map(|g| Self(g.into())).map_err(|e| gain_error(py, e)))
     }
 });
@@ -193,7 +193,7 @@ pub struct PyPidGains(pub AnyPidGains);
 per_joint_class!(PyPidGains, AnyPidGains, "PidGains", method, [kp: "N·m/rad", ki: "N·m/(rad·s)", kd: "N·m·s/rad"], {
     #[new]
     #[pyo3(signature = (kp, ki, kd, *, n=None))]
-    fn new(py: Python<'_>, kp: &Bound<'_, PyAny>, ki: &Bound<'_, PyAny>, kd: &Bound<'_, PyAny>, n: Option<usize>) -> PyResult<Self> {
+    fn new(py: Python<'_>, kp: &Bound<'_, PyAny>, ki: &Bound<'_, PyAny>, kd: &Bound<'_, PyAny>, #[pyo3(from_py_with = crate::ints::opt_joint_count)] n: Option<usize>) -> PyResult<Self> {
         let (n, [p, i, d]) = params(py, n, [("kp", kp), ("ki", ki), ("kd", kd)])?;
         with_n!(py, n, "PidGains", N => PidGains::<f64, N>::new(p.vector(), i.vector(), d.vector()).map(|g| Self(g.into())).map_err(|e| gain_error(py, e)))
     }

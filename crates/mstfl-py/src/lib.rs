@@ -19,7 +19,10 @@ mod check;
 mod controllers;
 mod convert;
 mod errors;
+mod exclusive;
 mod gains;
+mod interrupt;
+mod ints;
 mod model;
 mod sim;
 

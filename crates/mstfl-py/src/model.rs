@@ -391,7 +391,7 @@ where
 /// holds on every sample), `radius_at_unit_scale`, `samples`.
 #[pyfunction]
 #[pyo3(signature = (model, q=None, samples=64, seed=0))]
-pub fn recommended_m_bar<'py>(py: Python<'py>, model: PyRef<'py, PyModel>, q: Option<&Bound<'py, PyAny>>, samples: usize, seed: u64) -> PyResult<Bound<'py, PyDict>> {
+pub fn recommended_m_bar<'py>(py: Python<'py>, model: PyRef<'py, PyModel>, q: Option<&Bound<'py, PyAny>>, #[pyo3(from_py_with = crate::ints::samples)] samples: usize, #[pyo3(from_py_with = crate::ints::seed)] seed: u64) -> PyResult<Bound<'py, PyDict>> {
     if samples == 0 || samples > 100_000 {
         return Err(model_error(py, format!("samples: must be in 1 ..= 100000 (got {samples})")));
     }

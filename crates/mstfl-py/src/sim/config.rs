@@ -16,7 +16,7 @@ use crate::gains::{PyMstflGains, PyPdGains, PyPidGains, PyStsmcGains};
 use crate::model::PySubject;
 use mstfl_core::{MstflGains, StsmcGains, TdeVelocity};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyInt};
+use pyo3::types::PyDict;
 use srex_model::SrexParams;
 use srex_sim::{
     ConfigError, ControllerSpec, DEFAULT_M_BAR_SCALE, DisturbanceConfig, Friction, NominalSpec, ParameterError, PlantKind, Profile, RunConfig, SensorConfig, Timing, TruthConfig,
@@ -29,17 +29,6 @@ pub(crate) fn v7_list(v: &V7) -> Vec<f64> {
 
 pub(crate) fn opt_v7(obj: Option<&Bound<'_, PyAny>>, name: &str, default: V7) -> PyResult<V7> {
     obj.map_or(Ok(default), |o| per_joint(o, name))
-}
-
-/// A count or an index argument (`default` when not given): a Python `int` that fits a
-/// `usize`. Not an int: `TypeError`; negative or too large: `ValueError`, both naming `name`.
-/// Its range is checked by srex-sim's validation (which names the field).
-pub(crate) fn opt_usize(obj: Option<&Bound<'_, PyAny>>, name: &str, default: usize) -> PyResult<usize> {
-    let Some(o) = obj else { return Ok(default) };
-    if !o.is_instance_of::<PyInt>() {
-        return Err(pyo3::exceptions::PyTypeError::new_err(format!("{name}: expected an int >= 0, got {}", o.get_type().name()?)));
-    }
-    o.extract::<usize>().map_err(|_| pyo3::exceptions::PyValueError::new_err(format!("{name}: expected an int in 0 ..= {}, got {}", usize::MAX, o.repr().map_or_else(|_| "?".into(), |r| r.to_string()))))
 }
 
 /// `type(self)(**{**self.as_dict(), **changes})`: every frozen configuration class's
@@ -361,7 +350,7 @@ fn velocity_name(v: VelocitySource) -> &'static str {
 impl PySensorConfig {
     #[new]
     #[pyo3(signature = (*, counts_per_rev=None, velocity=None, velocity_noise_std=None, one_sample_delay=None))]
-    fn new(counts_per_rev: Option<u64>, velocity: Option<&str>, velocity_noise_std: Option<f64>, one_sample_delay: Option<bool>) -> PyResult<Self> {
+    fn new(#[pyo3(from_py_with = crate::ints::counts_per_rev)] counts_per_rev: Option<u64>, velocity: Option<&str>, velocity_noise_std: Option<f64>, one_sample_delay: Option<bool>) -> PyResult<Self> {
         let d = SensorConfig::default();
         let velocity = match velocity {
             None => d.velocity,
@@ -561,7 +550,7 @@ impl PyTiming {
     fn new(actuation_delay_samples: Option<&Bound<'_, PyAny>>, jitter_s: Option<f64>) -> PyResult<Self> {
         let d = Timing::ideal();
         Ok(Self(Timing {
-            actuation_delay_samples: opt_usize(actuation_delay_samples, "actuation_delay_samples", d.actuation_delay_samples)?,
+            actuation_delay_samples: crate::ints::unsigned_or(actuation_delay_samples, "actuation_delay_samples", d.actuation_delay_samples)?,
             jitter_s: jitter_s.unwrap_or(d.jitter_s),
         }))
     }
@@ -619,7 +608,9 @@ impl PyTiming {
 /// returns a modified copy. Values are checked when the run starts (or by `validate()`), with a
 /// `ConfigError` naming the field. `recommended()` applies the library's recommended TDE
 /// configuration for the plant, `with_tuned(family)` a published tuned setup of the `srex`
-/// profile (`TUNED_FAMILIES`).
+/// profile (`TUNED_FAMILIES`). Threads: a RunConfig is a value that may be shared;
+/// `simulate` copies it when called, and an assignment is atomic (the value is converted
+/// before the object is touched), so it never raises `ConcurrentUseError`.
 ///
 /// >>> cfg = RunConfig(Subject.B, ControllerSpec.stsmc(), seed=3).replace(duration_s=0.5)
 /// >>> cfg.controller.name, cfg.duration_s, cfg.sample_period_s, cfg.profile
@@ -637,13 +628,13 @@ pub struct PyRunConfig(pub RunConfig);
 impl PyRunConfig {
     #[new]
     #[pyo3(signature = (subject=None, controller=None, seed=1))]
-    fn new(subject: Option<PySubject>, controller: Option<PyControllerSpec>, seed: u64) -> Self {
+    fn new(subject: Option<PySubject>, controller: Option<PyControllerSpec>, #[pyo3(from_py_with = crate::ints::seed)] seed: u64) -> Self {
         Self::paper(subject, controller, seed)
     }
     /// The reproduction's setting (same as the constructor).
     #[staticmethod]
     #[pyo3(signature = (subject=None, controller=None, seed=1))]
-    fn paper(subject: Option<PySubject>, controller: Option<PyControllerSpec>, seed: u64) -> Self {
+    fn paper(subject: Option<PySubject>, controller: Option<PyControllerSpec>, #[pyo3(from_py_with = crate::ints::seed)] seed: u64) -> Self {
         Self::for_profile_enum(Profile::Ideal, subject, controller, seed)
     }
     /// The srex profile (srex-sim `RunConfig::srex`): the plant-side fields of `paper` replaced
@@ -651,14 +642,14 @@ impl PyRunConfig {
     /// tde_delay_samples, tde_velocity) as in `paper`.
     #[staticmethod]
     #[pyo3(signature = (subject=None, controller=None, seed=1))]
-    fn srex(subject: Option<PySubject>, controller: Option<PyControllerSpec>, seed: u64) -> Self {
+    fn srex(subject: Option<PySubject>, controller: Option<PyControllerSpec>, #[pyo3(from_py_with = crate::ints::seed)] seed: u64) -> Self {
         Self::for_profile_enum(Profile::Srex, subject, controller, seed)
     }
     /// `paper` ("ideal") or `srex` ("srex") by name (case-insensitive); any other name raises
     /// `ConfigError` with field "profile".
     #[staticmethod]
     #[pyo3(signature = (profile, subject=None, controller=None, seed=1))]
-    fn for_profile(py: Python<'_>, profile: &str, subject: Option<PySubject>, controller: Option<PyControllerSpec>, seed: u64) -> PyResult<Self> {
+    fn for_profile(py: Python<'_>, profile: &str, subject: Option<PySubject>, controller: Option<PyControllerSpec>, #[pyo3(from_py_with = crate::ints::seed)] seed: u64) -> PyResult<Self> {
         let names: Vec<&str> = Profile::ALL.iter().map(|p| p.name()).collect();
         let p = Profile::from_name(profile).ok_or_else(|| config_error(py, &ConfigError::new("profile", format!("must be one of {names:?} (got {profile:?})"))))?;
         Ok(Self::for_profile_enum(p, subject, controller, seed))
@@ -741,7 +732,7 @@ impl PyRunConfig {
         self.0.substeps
     }
     #[setter]
-    fn set_substeps(&mut self, v: usize) {
+    fn set_substeps(&mut self, #[pyo3(from_py_with = crate::ints::substeps)] v: usize) {
         self.0.substeps = v;
     }
     /// Joint friction of the plant.
@@ -824,9 +815,8 @@ impl PyRunConfig {
         self.0.tde_delay_samples
     }
     #[setter]
-    fn set_tde_delay_samples(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.0.tde_delay_samples = opt_usize(Some(v), "tde_delay_samples", 0)?;
-        Ok(())
+    fn set_tde_delay_samples(&mut self, #[pyo3(from_py_with = crate::ints::tde_delay_samples)] v: usize) {
+        self.0.tde_delay_samples = v;
     }
     /// Velocity estimator the TDE pairs its command with: "sampled" (a sampled q̇, eq. 17 as
     /// printed, the default) or "position_difference" (q̇ as the encoder's backward difference;
@@ -836,15 +826,8 @@ impl PyRunConfig {
         tde_velocity_name(self.0.tde_velocity)
     }
     #[setter]
-    fn set_tde_velocity(&mut self, py: Python<'_>, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        let bad = || config_error(py, &ConfigError::new("tde_velocity", format!("must be one of {TDE_VELOCITY_NAMES:?} (got {})", v.repr().map_or_else(|_| "?".into(), |r| r.to_string()))));
-        let name: String = v.extract().map_err(|_| bad())?;
-        self.0.tde_velocity = match name.as_str() {
-            "sampled" => TdeVelocity::Sampled,
-            "position_difference" => TdeVelocity::PositionDifference,
-            _ => return Err(bad()),
-        };
-        Ok(())
+    fn set_tde_velocity(&mut self, #[pyo3(from_py_with = tde_velocity_arg)] v: TdeVelocity) {
+        self.0.tde_velocity = v;
     }
     /// A copy with the library's recommended TDE configuration for this plant applied
     /// (srex-sim `recommended_setup`): TDE aligned with the plant's actuation delay and
@@ -900,13 +883,25 @@ impl PyRunConfig {
         self.0.seed
     }
     #[setter]
-    fn set_seed(&mut self, v: u64) {
+    fn set_seed(&mut self, #[pyo3(from_py_with = crate::ints::seed)] v: u64) {
         self.0.seed = v;
     }
 }
 
 /// The `tde_velocity` names of `RunConfig` (the CLI's `--tde-velocity`).
 const TDE_VELOCITY_NAMES: [&str; 2] = ["sampled", "position_difference"];
+
+/// `RunConfig.tde_velocity = v`: one of [`TDE_VELOCITY_NAMES`], else `ConfigError`. Read
+/// before the setter borrows the config (as every setter's value), so no Python code runs
+/// while it is borrowed and no other thread can find it borrowed.
+fn tde_velocity_arg(v: &Bound<'_, PyAny>) -> PyResult<TdeVelocity> {
+    let bad = || config_error(v.py(), &ConfigError::new("tde_velocity", format!("must be one of {TDE_VELOCITY_NAMES:?} (got {})", v.repr().map_or_else(|_| "?".into(), |r| r.to_string()))));
+    match v.extract::<String>().map_err(|_| bad())?.as_str() {
+        "sampled" => Ok(TdeVelocity::Sampled),
+        "position_difference" => Ok(TdeVelocity::PositionDifference),
+        _ => Err(bad()),
+    }
+}
 
 fn tde_velocity_name(v: TdeVelocity) -> &'static str {
     match v {

@@ -5,7 +5,7 @@
 //! `RunConfig::validate`, which names the field by its path (`human.cuff_stiffness[2]`,
 //! `human.tremor.freq_hz`, `human.spasticity.delay_s`).
 
-use super::config::{opt_usize, opt_v7, replace_via_init, repr_via_dict, v7_list};
+use super::config::{opt_v7, replace_via_init, repr_via_dict, v7_list};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use srex_sim::{HumanConfig, Spasticity, Tremor};
@@ -107,7 +107,7 @@ impl PySpasticity {
     ) -> PyResult<Self> {
         let d = Spasticity::elbow();
         Ok(Self(Spasticity {
-            joint: opt_usize(joint, "joint", d.joint)?,
+            joint: crate::ints::unsigned_or(joint, "joint", d.joint)?,
             stretch_sign: stretch_sign.unwrap_or(d.stretch_sign),
             delay_s: delay_s.unwrap_or(d.delay_s),
             threshold_rad_s: threshold_rad_s.unwrap_or(d.threshold_rad_s),

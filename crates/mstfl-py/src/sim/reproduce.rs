@@ -143,9 +143,9 @@ impl PyReproduction {
 pub fn reproduce(
     py: Python<'_>,
     duration_s: Option<f64>,
-    seed: u64,
+    #[pyo3(from_py_with = crate::ints::seed)] seed: u64,
     plant: PyPlantKind,
-    threads: Option<usize>,
+    #[pyo3(from_py_with = crate::ints::threads)] threads: Option<usize>,
     subjects: Option<Vec<(String, PySubject)>>,
     sweep: Option<Vec<(f64, f64)>>,
     progress: Option<Py<PyAny>>,

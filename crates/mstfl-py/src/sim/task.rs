@@ -1,7 +1,6 @@
 //! Tasks (srex-sim `task.rs`): the Cartesian triangle and a joint sine, as the simulator runs
 //! them.
 
-use super::config::opt_usize;
 use crate::convert::{V7, per_joint, series_out, vec_out, vec7_finite};
 use crate::errors::config_error;
 use crate::model::PyModel;
@@ -52,8 +51,8 @@ pub struct PyTriangleTask(pub Arc<TriangleTask<7>>);
 impl PyTriangleTask {
     #[new]
     #[pyo3(signature = (model=None, *, side_m=None, lap_s=None, laps=None, speed=None))]
-    fn new(py: Python<'_>, model: Option<PyRef<'_, PyModel>>, side_m: Option<f64>, lap_s: Option<f64>, laps: Option<usize>, speed: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let speed = speed.map(|s| opt_usize(Some(s), "speed", 1)).transpose()?;
+    fn new(py: Python<'_>, model: Option<PyRef<'_, PyModel>>, side_m: Option<f64>, lap_s: Option<f64>, #[pyo3(from_py_with = crate::ints::laps)] laps: Option<usize>, speed: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let speed = speed.map(|s| crate::ints::unsigned::<usize>(s, "speed")).transpose()?;
         if speed.is_some() && (lap_s.is_some() || laps.is_some()) {
             return Err(pyo3::exceptions::PyValueError::new_err("TriangleTask: speed sets lap_s and laps; give either speed or lap_s/laps"));
         }
