@@ -213,7 +213,7 @@ impl PyRunResult {
     /// chunks compressed with "zstd" (default) or None. Returns the number of messages written.
     /// Raises LogError (an OSError).
     #[pyo3(signature = (path, *, decimate=1, compression=Some("zstd")))]
-    fn save_mcap(&self, py: Python<'_>, path: std::path::PathBuf, decimate: usize, compression: Option<&str>) -> PyResult<u64> {
+    fn save_mcap(&self, py: Python<'_>, path: std::path::PathBuf, #[pyo3(from_py_with = crate::ints::decimate)] decimate: usize, compression: Option<&str>) -> PyResult<u64> {
         let compression = match compression {
             None => None,
             Some("zstd") => Some(mcap::Compression::Zstd),
