@@ -150,7 +150,7 @@ impl PyConfig {
             PySafeTorque::Zero => SafeTorque::Zero,
             PySafeTorque::HoldGravity => SafeTorque::HoldGravity,
         };
-        let config = Config { limits, tde_cutoff_hz: c.tde_cutoff_hz, safe_torque, actuation_delay_samples: c.actuation_delay_samples, tde_velocity: c.tde_velocity };
+        let config = Config { limits, tde_cutoff_hz: c.tde_cutoff_hz, safe_torque, actuation_delay_samples: c.actuation_delay_samples, tde_velocity: c.tde_velocity, ..Config::default() };
         config.validate().map_err(|e| gain_error(py, e))?;
         Ok(config)
     }
