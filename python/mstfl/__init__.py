@@ -25,7 +25,7 @@ True
 
 from __future__ import annotations
 
-from ._errors import ArrayError, ConfigError, ControllerFault, GainError, LogError, ModelError, MstflError, UrdfError
+from ._errors import ArrayError, ConcurrentUseError, ConfigError, ControllerFault, GainError, LogError, ModelError, MstflError, UrdfError
 from ._mstfl import (
     JOINT_SIGNALS,
     N,
@@ -80,6 +80,7 @@ from ._mstfl import (
     Stsmc,
     StsmcGains,
     Subject,
+    Supervision,
     Tdc,
     TdeCondition,
     Timing,
@@ -117,6 +118,7 @@ __all__ = [
     "ModelError",
     "UrdfError",
     "LogError",
+    "ConcurrentUseError",
     # constants
     "N",
     "PAPER_SAMPLE_PERIOD_S",
@@ -137,6 +139,7 @@ __all__ = [
     "PidGains",
     "Limits",
     "Config",
+    "Supervision",
     "SafeTorque",
     "ConstantInertia",
     "RneaNominal",

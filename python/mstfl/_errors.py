@@ -11,14 +11,15 @@ so ``except ValueError`` keeps working::
     ├── ConfigError(MstflError, ValueError)      .field (path in RunConfig, e.g. "sensor.velocity_noise_std")
     ├── ModelError(MstflError, ValueError)
     │   └── UrdfError(ModelError)
-    └── LogError(MstflError, OSError)            .filename
+    ├── LogError(MstflError, OSError)            .filename
+    └── ConcurrentUseError(MstflError, RuntimeError)  .type_name, .method
 """
 
 from __future__ import annotations
 
 from typing import Any, Optional
 
-__all__ = ["MstflError", "ArrayError", "GainError", "ControllerFault", "ConfigError", "ModelError", "UrdfError", "LogError"]
+__all__ = ["MstflError", "ArrayError", "GainError", "ControllerFault", "ConfigError", "ModelError", "UrdfError", "LogError", "ConcurrentUseError"]
 
 
 class MstflError(Exception):
@@ -48,16 +49,20 @@ class GainError(MstflError, ValueError):
 
 
 class ControllerFault(MstflError, ValueError):
-    """A controller rejected a step input (non-finite or out of its sanity range) and latched
-    the fault; every later ``step`` raises again (``kind == "latched"``) until ``reset()``.
+    """A controller rejected a step input (non-finite or out of its sanity range), the
+    tracking error exceeded the following-error limit, or the supervision saw too many events
+    in a row (``Supervision.max_consecutive_events``), and latched the fault; every later
+    ``step`` raises again (``kind == "latched"``) until ``reset()``.
 
     Attributes:
         signal: ``"position"``, ``"velocity"``, ``"desired_position"``, ``"desired_velocity"``,
-            ``"desired_acceleration"``, ``"dt"`` or ``"nominal"``.
+            ``"desired_acceleration"``, ``"dt"``, ``"nominal"`` or ``"tracking_error"``.
         argument: the ``step`` argument the signal came from (``"q"``, ``"qd"``, ``"q_d"``,
-            ``"qd_d"``, ``"qdd_d"``, ``"dt"``), or ``None`` for ``"nominal"``.
+            ``"qd_d"``, ``"qdd_d"``, ``"dt"``), or ``None`` for ``"nominal"`` and
+            ``"tracking_error"``.
         joint: the joint (0-based), or ``None`` for ``dt``.
-        kind: ``"non_finite"``, ``"out_of_range"`` or ``"latched"``.
+        kind: ``"non_finite"``, ``"out_of_range"``, ``"latched"``, or the supervision's event
+            that was one too many: ``"jump"``, ``"stale"``, ``"early"``, ``"late"``.
         tau: the controller's safe torque (N·m, shape (7,)), always finite: apply it.
     """
 
@@ -80,13 +85,18 @@ class ControllerFault(MstflError, ValueError):
 
 
 class ConfigError(MstflError, ValueError):
-    """A simulation setting was rejected by the simulator's check (``RunConfig.validate``).
+    """A simulation setting was rejected by the simulator's check (``RunConfig.validate``), or
+    an integer argument is out of its type's range (a negative count, index or seed).
 
     Attributes:
         field: the field's path from ``RunConfig``, e.g. ``"sensor.velocity_noise_std"``,
             ``"truth.error.mass_rel"``, ``"friction.coulomb[3]"``, ``"drive.stiffness.k1[3]"``,
             ``"human.spasticity.delay_s"``, ``"timing.jitter_s"``, ``"configs[2].duration_s"``;
-            ``"profile"`` for an unknown profile name, ``"speed"`` for a task speed out of range.
+            ``"profile"`` for an unknown profile name, ``"speed"`` for a task speed out of range;
+            for an integer argument out of range (e.g. ``substeps=-1``, ``seed=-1``,
+            ``threads=-1``, ``laps=-1``, ``counts_per_rev=-5``, ``decimate=-1``), the
+            argument's name. A joint count ``n`` out of range is an :class:`ArrayError`, and
+            an integer argument of a controller setting a :class:`GainError`.
     """
 
     def __init__(self, message: str, field: str) -> None:
@@ -100,6 +110,25 @@ class ModelError(MstflError, ValueError):
 
 class UrdfError(ModelError):
     """A URDF could not be loaded as a 7-joint chain (the message names the element)."""
+
+
+class ConcurrentUseError(MstflError, RuntimeError):
+    """A stateful object (a controller, a ``TdeCondition``) was called while another thread's
+    call on it had not returned. The call did nothing: the object's state is as the other
+    call leaves it. A controller's state is a time series (TDE history, integrals, rate limit,
+    fault latch), so interleaving two threads' steps on one controller is a bug in the caller:
+    use one controller per thread, or serialise the calls with a ``threading.Lock``. The
+    check never waits (so it cannot deadlock) and detects only calls that overlap in time.
+
+    Attributes:
+        type_name: the class, e.g. ``"Mstfltdc"``.
+        method: the method or attribute called, e.g. ``"step"``.
+    """
+
+    def __init__(self, message: str, type_name: str, method: str) -> None:
+        super().__init__(message)
+        self.type_name = type_name
+        self.method = method
 
 
 class LogError(MstflError, OSError):

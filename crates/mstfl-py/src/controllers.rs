@@ -7,7 +7,7 @@ use crate::errors::{controller_fault, gain_error, kind_name, signal_names};
 use crate::exclusive::Exclusive;
 use crate::gains::{AnyMstflGains, AnyPdGains, AnyPidGains, AnyStsmcGains, PyMstflGains, PyPdGains, PyPidGains, PyStsmcGains, params, per_joint_class};
 use crate::model::{AnyModel, PyModel};
-use mstfl_core::{Config, ConstantInertia, Control, Ctc, Fault, Limits, Measurement, Mstfltdc, Output, Pid, Reference, SafeTorque, Stsmc, Tdc};
+use mstfl_core::{Config, ConstantInertia, Control, Ctc, Fault, Limits, Measurement, Mstfltdc, Output, Pid, Reference, SafeTorque, Stsmc, Supervision, Tdc};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -24,8 +24,9 @@ any_n!(#[derive(Clone, Copy)] #[doc = "A step's breakdown of any joint count."] 
 ///
 /// Each argument is a number (every joint) or an array-like of shape (n,); `n` is the joint
 /// count (default: the arrays' length, else 7):
-/// `tau_max` torque saturation, N·m (inf = off); `tau_rate_max` torque-rate limit, N·m/s
-/// (inf = off); `integral_max` anti-windup clamp of the integral state (default 100);
+/// `tau_max` torque saturation, N·m (default inf = off); `tau_rate_max` torque-rate limit
+/// |τ_k − τ_k−1| ≤ rate·dt, N·m/s (default 1000, libfranka's limit; the torque starts at 0, so
+/// it also ramps the first torques in; inf = off); `integral_max` anti-windup clamp of the integral state (default 100);
 /// `q_min`, `q_max` sanity range of positions, rad (default ∓4π); `qd_max` sanity bound of
 /// |velocity|, rad/s (100); `qdd_max` sanity bound of |desired acceleration|, rad/s² (1e4);
 /// `dt_max` longest accepted control period, s (1). A value outside a sanity bound is a
@@ -111,9 +112,25 @@ pub enum PySafeTorque {
 /// the controller's joint count), `tde_cutoff_hz` (first-order low-pass on ĥ, Hz; 0 = off,
 /// the default), `safe_torque` (SafeTorque), `actuation_delay_samples` (the drive's delay
 /// d in control periods, 0..=8, default 0: TDE subtracts the command v_{k−1−d} that
-/// produced the measured acceleration) and `tde_velocity` ("sampled", the default, or
+/// produced the measured acceleration), `tde_velocity` ("sampled", the default, or
 /// "position_difference" for an encoder-differentiated velocity: TDE then subtracts
-/// (v_{k−1−d} + v_{k−2−d})/2). Bad values raise GainError naming the field.
+/// (v_{k−1−d} + v_{k−2−d})/2) and `supervision` (Supervision of the inputs over time, or
+/// None for `Supervision()`: the defaults for the paper's 1.25 ms loop). Bad values raise
+/// GainError naming the field (`supervision.period_s`, ...).
+///
+/// `Config()` is the safe default (torque-rate limit 1000 N·m/s, supervision on);
+/// `Config.deployment(period_s, tau_max)` the configuration for running a robot (finite
+/// torque limits required, following-error limit, gravity-holding safe torque);
+/// `Config.law_only()` the control law as published, for studying it, never for a robot
+/// (no rate limit, no supervision over time).
+///
+/// >>> c = Config.deployment(1e-3, 80.0)
+/// >>> c.supervision.period_s, c.supervision.max_following_error_rad, c.safe_torque == SafeTorque.HoldGravity
+/// (0.001, 0.35, True)
+/// >>> float(c.limits.tau_max[0]), float(c.limits.tau_rate_max[0])
+/// (80.0, 1000.0)
+/// >>> Config.law_only().supervision.dt_window
+/// (0.0, inf)
 #[pyclass(name = "Config", module = "mstfl", from_py_object, frozen)]
 #[derive(Clone, Copy)]
 pub struct PyConfig {
@@ -122,6 +139,26 @@ pub struct PyConfig {
     safe_torque: PySafeTorque,
     actuation_delay_samples: usize,
     tde_velocity: mstfl_core::TdeVelocity,
+    supervision: Option<PySupervision>,
+    base: Base,
+}
+
+/// What a `Config`'s unset parts (`limits`, `supervision` None) default to.
+#[derive(Clone, Copy, PartialEq)]
+enum Base {
+    /// mstfl-core `Config::default()`: rate limit, supervision on.
+    Default,
+    /// mstfl-core `Config::law_only()`: the law as published.
+    LawOnly,
+}
+
+impl Base {
+    fn config<const N: usize>(self) -> Config<f64, N> {
+        match self {
+            Base::Default => Config::default(),
+            Base::LawOnly => Config::law_only(),
+        }
+    }
 }
 
 /// The `tde_velocity` names of the binding.
@@ -139,18 +176,40 @@ fn delay_samples_arg(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
 }
 
 impl PyConfig {
+    /// A core configuration as the binding's, every part set (`base` for nothing).
+    fn from_core<const N: usize>(c: Config<f64, N>, base: Base) -> Self
+    where
+        AnyLimits: From<Limits<f64, N>>,
+    {
+        let safe_torque = match c.safe_torque {
+            SafeTorque::Zero => PySafeTorque::Zero,
+            SafeTorque::HoldGravity => PySafeTorque::HoldGravity,
+        };
+        Self {
+            limits: Some(PyLimits(c.limits.into())),
+            tde_cutoff_hz: c.tde_cutoff_hz,
+            safe_torque,
+            actuation_delay_samples: c.actuation_delay_samples,
+            tde_velocity: c.tde_velocity,
+            supervision: Some(PySupervision(c.supervision)),
+            base,
+        }
+    }
+
     /// The core's `Config` for `N` joints, validated (`config` in errors).
     fn to_n<const N: usize>(py: Python<'_>, c: Option<&Self>) -> PyResult<Config<f64, N>> {
         let Some(c) = c else { return Ok(Config::default()) };
+        let base = c.base.config::<N>();
         let limits = match &c.limits {
             Some(l) => l.0.require::<N>(py, "config.limits")?,
-            None => Limits::default(),
+            None => base.limits,
         };
         let safe_torque = match c.safe_torque {
             PySafeTorque::Zero => SafeTorque::Zero,
             PySafeTorque::HoldGravity => SafeTorque::HoldGravity,
         };
-        let config = Config { limits, tde_cutoff_hz: c.tde_cutoff_hz, safe_torque, actuation_delay_samples: c.actuation_delay_samples, tde_velocity: c.tde_velocity, ..Config::default() };
+        let supervision = c.supervision.map_or(base.supervision, |s| s.0);
+        let config = Config { limits, tde_cutoff_hz: c.tde_cutoff_hz, safe_torque, actuation_delay_samples: c.actuation_delay_samples, tde_velocity: c.tde_velocity, supervision };
         config.validate().map_err(|e| gain_error(py, e))?;
         Ok(config)
     }
@@ -159,17 +218,55 @@ impl PyConfig {
 #[pymethods]
 impl PyConfig {
     #[new]
-    #[pyo3(signature = (limits=None, tde_cutoff_hz=0.0, safe_torque=PySafeTorque::Zero, actuation_delay_samples=0, tde_velocity="sampled"))]
-    fn new(py: Python<'_>, limits: Option<PyLimits>, tde_cutoff_hz: f64, safe_torque: PySafeTorque, #[pyo3(from_py_with = delay_samples_arg)] actuation_delay_samples: usize, tde_velocity: &str) -> PyResult<Self> {
+    #[pyo3(signature = (limits=None, tde_cutoff_hz=0.0, safe_torque=PySafeTorque::Zero, actuation_delay_samples=0, tde_velocity="sampled", supervision=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        limits: Option<PyLimits>,
+        tde_cutoff_hz: f64,
+        safe_torque: PySafeTorque,
+        #[pyo3(from_py_with = delay_samples_arg)] actuation_delay_samples: usize,
+        tde_velocity: &str,
+        supervision: Option<PySupervision>,
+    ) -> PyResult<Self> {
         let tde_velocity = match tde_velocity {
             "sampled" => mstfl_core::TdeVelocity::Sampled,
             "position_difference" => mstfl_core::TdeVelocity::PositionDifference,
             _ => return Err(gain_error(py, mstfl_core::GainError { parameter: "tde_velocity", joint: None, reason: "must be \"sampled\" or \"position_difference\"" })),
         };
-        let c = Self { limits, tde_cutoff_hz, safe_torque, actuation_delay_samples, tde_velocity };
+        let c = Self { limits, tde_cutoff_hz, safe_torque, actuation_delay_samples, tde_velocity, supervision, base: Base::Default };
         let n = limits.map_or(1, |l| l.0.n());
         with_n!(py, n, "limits", N => Self::to_n::<N>(py, Some(&c)).map(|_| ()))?;
         Ok(c)
+    }
+    /// The configuration for running a robot (mstfl-core `Config::deployment`): control period
+    /// `period_s` (s; the supervision's dt window is [0.5, 2]·period_s), finite torque limits
+    /// `tau_max` (N·m, number or (n,); an infinite or non-positive entry raises GainError on
+    /// "tau_max" naming the joint), torque-rate limit 1000 N·m/s, following-error limit
+    /// 0.35 rad, 20 events in a row latch, safe torque HoldGravity. For a URDF model's own
+    /// limits use `limits=Limits(tau_max=..., qd_max=...)` from the model.
+    #[staticmethod]
+    #[pyo3(signature = (period_s, tau_max, *, n=None))]
+    fn deployment(py: Python<'_>, period_s: f64, tau_max: &Bound<'_, PyAny>, #[pyo3(from_py_with = crate::ints::opt_joint_count)] n: Option<usize>) -> PyResult<Self> {
+        let (n, [t]) = params(py, n, [("tau_max", tau_max)])?;
+        with_n!(py, n, "Config.deployment", N => {
+            let c = Config::<f64, N>::deployment(period_s, t.vector()).map_err(|e| gain_error(py, e))?;
+            Ok(Self::from_core(c, Base::Default))
+        })
+    }
+    /// The control law as published (mstfl-core `Config::law_only`), for studying it (tests,
+    /// the paper reproduction), never for a robot: default limits without the torque-rate limit
+    /// (inf), no supervision over time (dt window [0, inf], jump and stale checks off, no
+    /// following-error limit). The single-sample checks and the fault latch stay.
+    #[staticmethod]
+    fn law_only() -> Self {
+        let c = Config::<f64, 1>::law_only();
+        Self { limits: None, ..Self::from_core(c, Base::LawOnly) }
+    }
+    /// The supervision of the inputs over time (the default `Supervision()` when not given).
+    #[getter]
+    fn supervision(&self) -> PySupervision {
+        self.supervision.unwrap_or(PySupervision(self.base.config::<1>().supervision))
     }
     /// The limits, or None (the defaults of the controller's joint count).
     #[getter]
@@ -195,6 +292,118 @@ impl PyConfig {
     #[getter]
     fn tde_velocity(&self) -> &'static str {
         tde_velocity_name(self.tde_velocity)
+    }
+}
+
+/// Supervision of the control loop's inputs over time (mstfl-core `Supervision`): the checks
+/// one sample cannot make alone. Per sample k with `dt` and Δt since the last accepted sample:
+/// dt < dt_window[0]·period_s is "early" (rejected, previous torque held); dt >
+/// dt_window[1]·period_s is "late" (used with the elapsed time, reported); |q_k − q_acc| >
+/// qd_max·Δt + jump_margin_rad on a joint is a "jump" (rejected); a frame bit-identical to the
+/// previous one while that one reported max|q̇| > stale_velocity_rad_s is "stale" (rejected);
+/// |q − q_d| > max_following_error_rad latches; `max_consecutive_events` events in a row latch
+/// (ControllerFault) until `reset()`. Each event is `Output.event` of its step.
+///
+/// Keywords (defaults): `period_s` nominal control period P, s (1.25e-3); `dt_window` accepted
+/// dt relative to P, (lo, hi) (0.5, 2.0; hi may be inf); `jump_margin_rad` rad (0.01; inf =
+/// off); `stale_velocity_rad_s` rad/s (1e-3; inf = off); `max_following_error_rad` rad (inf =
+/// off; `Config.deployment` sets 0.35); `max_consecutive_events` int >= 1 (20, libfranka's 20
+/// lost packets). Invalid values raise GainError naming `supervision.<field>`.
+///
+/// >>> s = Supervision(period_s=1e-3)
+/// >>> s.dt_window, s.max_consecutive_events, s.replace(jump_margin_rad=0.02).jump_margin_rad
+/// ((0.5, 2.0), 20, 0.02)
+#[pyclass(name = "Supervision", module = "mstfl", from_py_object, frozen, eq)]
+#[derive(Clone, Copy, PartialEq)]
+pub struct PySupervision(pub Supervision<f64>);
+
+/// `Supervision(max_consecutive_events=...)`: out of `1 ..= 65535` is a GainError.
+fn max_events_arg(obj: &Bound<'_, PyAny>) -> PyResult<Option<u16>> {
+    if obj.is_none() {
+        return Ok(None);
+    }
+    crate::ints::unsigned_gain::<u16>(obj, "supervision.max_consecutive_events", "must be an int in 1 ..= 65535").map(Some)
+}
+
+#[pymethods]
+impl PySupervision {
+    #[new]
+    #[pyo3(signature = (*, period_s=None, dt_window=None, jump_margin_rad=None, stale_velocity_rad_s=None, max_following_error_rad=None, max_consecutive_events=None))]
+    fn new(
+        py: Python<'_>,
+        period_s: Option<f64>,
+        dt_window: Option<&Bound<'_, PyAny>>,
+        jump_margin_rad: Option<f64>,
+        stale_velocity_rad_s: Option<f64>,
+        max_following_error_rad: Option<f64>,
+        #[pyo3(from_py_with = max_events_arg)] max_consecutive_events: Option<u16>,
+    ) -> PyResult<Self> {
+        let d = Supervision::<f64>::default();
+        let dt_window = match dt_window {
+            None => d.dt_window,
+            Some(w) => w.extract::<[f64; 2]>().map_err(|_| {
+                gain_error(py, mstfl_core::GainError { parameter: "supervision.dt_window", joint: None, reason: "must be a pair (lo, hi) of numbers" })
+            })?,
+        };
+        let s = Supervision {
+            period_s: period_s.unwrap_or(d.period_s),
+            dt_window,
+            jump_margin_rad: jump_margin_rad.unwrap_or(d.jump_margin_rad),
+            stale_velocity_rad_s: stale_velocity_rad_s.unwrap_or(d.stale_velocity_rad_s),
+            max_following_error_rad: max_following_error_rad.unwrap_or(d.max_following_error_rad),
+            max_consecutive_events: max_consecutive_events.unwrap_or(d.max_consecutive_events),
+        };
+        s.validate().map_err(|e| gain_error(py, e))?;
+        Ok(Self(s))
+    }
+    /// Nominal control period P, s.
+    #[getter]
+    fn period_s(&self) -> f64 {
+        self.0.period_s
+    }
+    /// Accepted dt relative to P, (lo, hi).
+    #[getter]
+    fn dt_window(&self) -> (f64, f64) {
+        (self.0.dt_window[0], self.0.dt_window[1])
+    }
+    /// rad.
+    #[getter]
+    fn jump_margin_rad(&self) -> f64 {
+        self.0.jump_margin_rad
+    }
+    /// rad/s.
+    #[getter]
+    fn stale_velocity_rad_s(&self) -> f64 {
+        self.0.stale_velocity_rad_s
+    }
+    /// rad.
+    #[getter]
+    fn max_following_error_rad(&self) -> f64 {
+        self.0.max_following_error_rad
+    }
+    /// Events in a row that latch.
+    #[getter]
+    fn max_consecutive_events(&self) -> u16 {
+        self.0.max_consecutive_events
+    }
+    /// The fields as a dict (the constructor's keywords).
+    fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("period_s", self.period_s())?;
+        d.set_item("dt_window", self.dt_window())?;
+        d.set_item("jump_margin_rad", self.jump_margin_rad())?;
+        d.set_item("stale_velocity_rad_s", self.stale_velocity_rad_s())?;
+        d.set_item("max_following_error_rad", self.max_following_error_rad())?;
+        d.set_item("max_consecutive_events", self.max_consecutive_events())?;
+        Ok(d)
+    }
+    /// A copy with the given fields changed.
+    #[pyo3(signature = (**changes))]
+    fn replace<'py>(slf: &Bound<'py, Self>, changes: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
+        crate::sim::config::replace_via_init(slf.as_any(), changes)
+    }
+    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+        crate::sim::config::repr_via_dict(slf.as_any(), "Supervision")
     }
 }
 
@@ -262,6 +471,14 @@ macro_rules! output_getters {
             fn n(&self) -> usize {
                 self.0.n()
             }
+            /// What the supervision reported about this sample, a Fault, or None: kind
+            /// "early", "jump" or "stale" when the sample was rejected (`tau` is then the
+            /// previous torque held and every term is zero, `reaching` one), "late" when it
+            /// came after more than `dt_window[1]` periods and was used with the elapsed time.
+            #[getter]
+            fn event(&self) -> Option<PyFault> {
+                match_n!(AnyOutput, &self.0, o => o.event.map(PyFault))
+            }
             /// Every term as a dict of name → array (n,).
             fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
                 let d = PyDict::new(py);
@@ -269,17 +486,23 @@ macro_rules! output_getters {
                 Ok(d)
             }
             fn __repr__(&self) -> String {
-                format!("Output(tau={})", match_n!(AnyOutput, &self.0, o => format!("{:?}", o.tau.as_slice())))
+                let event = match self.event() {
+                    Some(f) => format!(", event={}", f.__repr__()),
+                    None => String::new(),
+                };
+                format!("Output(tau={}{event})", match_n!(AnyOutput, &self.0, o => format!("{:?}", o.tau.as_slice())))
             }
         }
     };
 }
 output_getters!(s, reaching, h_hat, equivalent, switching, integral, v, tau_unsat, tau);
 
-/// A latched controller fault: `signal` ("position", "velocity", "desired_position",
-/// "desired_velocity", "desired_acceleration", "dt", "nominal"), `argument` (the `step`
-/// argument it came from, or None), `joint` (0-based or None), `kind` ("non_finite",
-/// "out_of_range", "latched") and `message`.
+/// A controller fault or a supervision event: `signal` ("position", "velocity",
+/// "desired_position", "desired_velocity", "desired_acceleration", "dt", "nominal",
+/// "tracking_error"), `argument` (the `step` argument it came from, or None), `joint`
+/// (0-based or None), `kind` ("non_finite", "out_of_range", "latched"; the supervision's
+/// "jump", "stale", "early", "late") and `message`. `Controller.fault` is the latched fault;
+/// `Output.event` the supervision's report on one sample.
 #[pyclass(name = "Fault", module = "mstfl", from_py_object, frozen)]
 #[derive(Clone, Copy)]
 pub struct PyFault(pub Fault);
@@ -301,7 +524,7 @@ impl PyFault {
     fn joint(&self) -> Option<u8> {
         self.0.joint
     }
-    /// "non_finite", "out_of_range" or "latched".
+    /// "non_finite", "out_of_range", "latched", "jump", "stale", "early" or "late".
     #[getter]
     fn kind(&self) -> &'static str {
         kind_name(self.0.kind)

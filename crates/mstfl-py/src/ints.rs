@@ -15,7 +15,7 @@
 //! only, not the argument's name), each a one-line call of [`unsigned`].
 
 use crate::convert::{MAX_N, joint_count_error};
-use crate::errors::config_error;
+use crate::errors::{config_error, gain_error};
 use core::fmt::Display;
 use pyo3::exceptions::{PyOverflowError, PyTypeError};
 use pyo3::prelude::*;
@@ -55,6 +55,15 @@ pub fn unsigned<T: Unsigned>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<T> 
     match index(obj, name)?.and_then(|v| T::try_from(v).ok()) {
         Some(v) => Ok(v),
         None => Err(config_error(obj.py(), &ConfigError::new(name, format!("expected an int in 0 ..= {}, got {}", T::MAX, repr(obj))))),
+    }
+}
+
+/// `obj` as `T` for a controller setting: out of range is a `GainError` on `parameter`
+/// (with `reason`), as the core's own check of that setting raises.
+pub fn unsigned_gain<T: Unsigned>(obj: &Bound<'_, PyAny>, parameter: &'static str, reason: &'static str) -> PyResult<T> {
+    match index(obj, parameter)?.and_then(|v| T::try_from(v).ok()) {
+        Some(v) => Ok(v),
+        None => Err(gain_error(obj.py(), mstfl_core::GainError { parameter, joint: None, reason })),
     }
 }
 

@@ -34,7 +34,7 @@ mod _mstfl {
 
     #[pymodule_export]
     use crate::controllers::{
-        PyConfig, PyConstantInertia, PyCtc, PyFault, PyLimits, PyMstfltdc, PyOutput, PyPid, PyRneaNominal, PySafeTorque, PyStsmc, PyTdc,
+        PyConfig, PyConstantInertia, PyCtc, PyFault, PyLimits, PyMstfltdc, PyOutput, PyPid, PyRneaNominal, PySafeTorque, PyStsmc, PySupervision, PyTdc,
     };
 
     #[pymodule_export]

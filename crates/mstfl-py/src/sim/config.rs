@@ -604,7 +604,7 @@ impl PyTiming {
 /// Attributes (as in Rust): `controller`, `nominal`, `truth`, `plant`, `substeps`, `friction`,
 /// `disturbance`, `sensor`, `drive` (DriveConfig or None), `human` (HumanConfig or None),
 /// `timing`, `initial_offset_rad`, `tde_cutoff_hz`, `tde_delay_samples`, `tde_velocity`,
-/// `sample_period_s`, `duration_s`, `seed`; every one is settable, and `replace(**changes)`
+/// `deployment`, `sample_period_s`, `duration_s`, `seed`; every one is settable, and `replace(**changes)`
 /// returns a modified copy. Values are checked when the run starts (or by `validate()`), with a
 /// `ConfigError` naming the field. `recommended()` applies the library's recommended TDE
 /// configuration for the plant, `with_tuned(family)` a published tuned setup of the `srex`
@@ -859,6 +859,21 @@ impl PyRunConfig {
     fn with_tuned(&self, family: &str) -> PyResult<Self> {
         Ok(Self(super::as_built::tuned(family)?.apply(self.0)))
     }
+    /// Build the controller as for a robot (default False): False runs the control law as
+    /// published (`Config.law_only()`: no torque-rate limit, no supervision over time; the
+    /// paper reproduction and the `srex` table); True the deployment configuration of the
+    /// nominal model (srex-model `deployment_config`: torque-rate limit 1000 N·m/s from zero
+    /// torque, qd_max 1.5× the joints' rated speed, the dt window at `sample_period_s`, 20
+    /// events in a row latch, 0.35 rad following-error limit, gravity-holding safe torque),
+    /// with this configuration's TDE settings.
+    #[getter]
+    fn get_deployment(&self) -> bool {
+        self.0.deployment
+    }
+    #[setter]
+    fn set_deployment(&mut self, v: bool) {
+        self.0.deployment = v;
+    }
     /// Control period t_s, s (default: the paper's 1.25 ms).
     #[getter]
     fn get_sample_period_s(&self) -> f64 {
@@ -918,7 +933,7 @@ impl PyRunConfig {
 }
 
 /// The attributes of `RunConfig`, in Rust's field order.
-pub const FIELDS: [&str; 18] = [
+pub const FIELDS: [&str; 19] = [
     "controller",
     "nominal",
     "truth",
@@ -934,6 +949,7 @@ pub const FIELDS: [&str; 18] = [
     "tde_cutoff_hz",
     "tde_delay_samples",
     "tde_velocity",
+    "deployment",
     "sample_period_s",
     "duration_s",
     "seed",
