@@ -61,6 +61,7 @@ __all__ = [
     "SensorConfig",
     "Stsmc",
     "StsmcGains",
+    "Supervision",
     "Subject",
     "TERM_NAMES",
     "TOPICS",
@@ -226,6 +227,35 @@ class SafeTorque:
     def __int__(self) -> int: ...
 
 @final
+class Supervision:
+    def __new__(
+        cls,
+        *,
+        period_s: Optional[float] = None,
+        dt_window: Optional[tuple[float, float]] = None,
+        jump_margin_rad: Optional[float] = None,
+        stale_velocity_rad_s: Optional[float] = None,
+        max_following_error_rad: Optional[float] = None,
+        max_consecutive_events: Optional[int] = None,
+    ) -> Supervision: ...
+    @property
+    def period_s(self) -> float: ...
+    @property
+    def dt_window(self) -> tuple[float, float]: ...
+    @property
+    def jump_margin_rad(self) -> float: ...
+    @property
+    def stale_velocity_rad_s(self) -> float: ...
+    @property
+    def max_following_error_rad(self) -> float: ...
+    @property
+    def max_consecutive_events(self) -> int: ...
+    def as_dict(self) -> dict[str, Any]: ...
+    def replace(self, **changes: Any) -> Supervision: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
 class Config:
     def __new__(
         cls,
@@ -234,7 +264,14 @@ class Config:
         safe_torque: SafeTorque = ...,
         actuation_delay_samples: int = 0,
         tde_velocity: Literal["sampled", "position_difference"] = "sampled",
+        supervision: Optional[Supervision] = None,
     ) -> Config: ...
+    @staticmethod
+    def deployment(period_s: float, tau_max: _PerJoint, *, n: Optional[int] = None) -> Config: ...
+    @staticmethod
+    def law_only() -> Config: ...
+    @property
+    def supervision(self) -> Supervision: ...
     @property
     def limits(self) -> Optional[Limits]: ...
     @property
@@ -286,6 +323,8 @@ class Output:
     def tau(self) -> _FloatArray: ...
     @property
     def n(self) -> int: ...
+    @property
+    def event(self) -> Optional[Fault]: ...
     def as_dict(self) -> dict[str, _FloatArray]: ...
 
 @final
@@ -304,7 +343,9 @@ class Fault:
 _G = TypeVar("_G", MstflGains, StsmcGains, PdGains, PidGains)
 
 # The five controllers share one interface (crates/mstfl-py/src/controllers.rs,
-# `controller_class!`); written once here. Not a runtime base class.
+# `controller_class!`); written once here. Not a runtime base class. A controller serves one
+# caller at a time: a call overlapping another thread's call on it raises
+# mstfl.ConcurrentUseError (every method and property below but gains, n and name).
 class _Controller(Generic[_G]):
     def __new__(cls, gains: _G, nominal: _Nominal, config: Optional[Config] = None) -> Self: ...
     def step(
@@ -895,6 +936,7 @@ class RunConfig:
     tde_cutoff_hz: float
     tde_delay_samples: int
     tde_velocity: Literal["sampled", "position_difference"]
+    deployment: bool
     sample_period_s: float
     duration_s: Optional[float]
     seed: int
