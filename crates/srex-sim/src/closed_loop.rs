@@ -42,7 +42,8 @@ pub struct RunResult {
     pub fault: Option<(f64, String)>,
     /// `Some(t)` when the run was stopped before its end (an observer returned
     /// [`ControlFlow::Break`] or the cancel flag of [`RunOptions`] was set) after the sample
-    /// at `t` (s); the recording and the metrics cover `[0, t]`. `None` for a complete run.
+    /// at `t` (s); the recording covers `[0, t]`, and so do the metrics when an observer
+    /// stopped it (the cancel flag: NaN, see [`RunOptions::cancel`]). `None` for a complete run.
     pub stopped_at: Option<f64>,
 }
 
@@ -56,6 +57,10 @@ pub struct RunOptions<'a> {
     pub observer: Option<&'a mut (dyn FnMut(&Sample<'_, N>) -> ControlFlow<()> + Send)>,
     /// Read (relaxed) once per control period; when `true` the run stops after the current
     /// sample ([`RunResult::stopped_at`]). Setting it is how another thread interrupts a run.
+    /// A cancelled run is abandoned: its metrics are not computed (NaN, as with `record:
+    /// false`; the limit-cycle detector alone costs about 0.1 s per 10 000 samples), so
+    /// `run_with` returns within one control period of the flag; [`Metrics::of_recording`]
+    /// computes them from the recording if wanted.
     pub cancel: Option<&'a AtomicBool>,
     /// Keep every sample in [`RunResult::recording`] (default `true`). With `false` the
     /// recording holds no samples and the metrics are NaN: memory stays constant over any
@@ -284,7 +289,9 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
         };
         plant.step(&applied, period);
     }
-    let metrics = Metrics::of_recording(&rec, &std::array::from_fn(|i| nominal_model.limits()[i].tau_max), 0.0);
+    // Cancelled: no metrics (`t_from = +∞` takes no sample; `RunOptions::cancel`).
+    let abandoned = stopped_at.is_some() && opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    let metrics = Metrics::of_recording(&rec, &std::array::from_fn(|i| nominal_model.limits()[i].tau_max), if abandoned { f64::INFINITY } else { 0.0 });
     Ok(RunResult { recording: rec, metrics, fault, stopped_at })
 }
 
