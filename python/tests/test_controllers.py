@@ -42,7 +42,8 @@ def m_bar():
 
 def test_mstfltdc_matches_numpy_law_over_steps(m_bar):
     rng = np.random.default_rng(7)
-    ctl = mstfl.Mstfltdc(mstfl.MstflGains.paper(), mstfl.ConstantInertia(m_bar))
+    # The law as published (no torque-rate limit, no supervision over time), as NumpyMstfl.
+    ctl = mstfl.Mstfltdc(mstfl.MstflGains.paper(), mstfl.ConstantInertia(m_bar), mstfl.Config.law_only())
     ref = NumpyMstfl(m_bar)
     q0 = mstfl.srex_home()
     for k in range(20):
@@ -88,8 +89,9 @@ def test_every_controller_and_both_nominals(m_bar):
         for n in nominals:
             tau = make(n).step(q, z, q, z, z)
             assert tau.shape == (7,) and np.all(np.isfinite(tau))
-    # CTC with the RNEA nominal at rest on the reference: exactly gravity.
-    ctc = mstfl.Ctc(mstfl.PdGains(), mstfl.RneaNominal(model))
+    # CTC with the RNEA nominal at rest on the reference: exactly gravity (the law alone: the
+    # default torque-rate limit would ramp the first torque in from zero).
+    ctc = mstfl.Ctc(mstfl.PdGains(), mstfl.RneaNominal(model), mstfl.Config.law_only())
     np.testing.assert_allclose(ctc.step(q, z, q, z, z), mstfl.gravity(model, q), atol=1e-12)
 
 

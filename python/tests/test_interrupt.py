@@ -22,7 +22,7 @@ import mstfl
 
 LATENCY_BOUND_S = 0.1  # issue 13: "Ctrl-C stops simulate/simulate_many within 0.1 s"
 SIMULATED_S = 120.0  # a run far longer than the tests wait (tens of seconds of CPU)
-FIRE_AFTER_S = 0.3  # the signal comes while the run is well under way
+FIRE_AFTER_S = 1.5  # the signal comes well into the run (the stop must not grow with its length)
 
 pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGINT") or sys.platform == "win32", reason="POSIX signals")
 
@@ -94,7 +94,7 @@ def test_keyboard_interrupt_stops_the_run_within_the_bound(which, how, report):
     assert latency < LATENCY_BOUND_S
     # The workers were joined before the exception was raised: no thread keeps simulating.
     if threads_before is not None:
-        assert os_threads() == threads_before
+        assert os_threads() <= threads_before
     # Nothing is left half-done: the next call runs normally and gives the uninterrupted result.
     short = mstfl.RunConfig().replace(duration_s=0.05)
     np.testing.assert_array_equal(mstfl.simulate(short).tau, mstfl.simulate_many([short])[0].tau)

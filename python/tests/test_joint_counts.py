@@ -156,7 +156,8 @@ def test_mstfltdc_model_free_matches_numpy_for_every_joint_count():
     for n in COUNTS:
         rng = np.random.default_rng(n)
         m_bar = rng.uniform(0.1, 2.0, n)
-        ctl = mstfl.Mstfltdc(mstfl.MstflGains.paper(n=n), mstfl.ConstantInertia(m_bar))
+        # The law as published (no rate limit, no supervision over time), as NumpyMstfl.
+        ctl = mstfl.Mstfltdc(mstfl.MstflGains.paper(n=n), mstfl.ConstantInertia(m_bar), mstfl.Config.law_only())
         assert ctl.n == n and ctl.gains.n == n
         ref = NumpyMstfl(n)
         for k in range(15):
@@ -169,7 +170,7 @@ def test_mstfltdc_model_free_matches_numpy_for_every_joint_count():
 
 def test_mstfltdc_rnea_nominal_is_pinocchio_rnea_of_v(chain):
     n, m, pm, pd = chain
-    ctl = mstfl.Mstfltdc(mstfl.MstflGains.paper(n=n), mstfl.RneaNominal(m))
+    ctl = mstfl.Mstfltdc(mstfl.MstflGains.paper(n=n), mstfl.RneaNominal(m), mstfl.Config.law_only())
     rng = np.random.default_rng(1)
     for _ in range(5):
         q, qd = rng.uniform(-1, 1, n), rng.standard_normal(n)
@@ -195,11 +196,12 @@ def test_all_five_controllers_and_both_nominals(chain):
             tau = ctl.step(q, z, q + 0.05, z, z)
             assert tau.shape == (n,) and np.all(np.isfinite(tau)), ctl.name
             assert ctl.step_terms(q, z, q + 0.05, z, z).n == n
-    # CTC with the RNEA nominal at rest on the reference: Pinocchio's gravity torque.
-    ctc = mstfl.Ctc(mstfl.PdGains(n=n), mstfl.RneaNominal(m))
+    # CTC with the RNEA nominal at rest on the reference: Pinocchio's gravity torque (the law
+    # alone: the default torque-rate limit would ramp the first torque in from zero).
+    ctc = mstfl.Ctc(mstfl.PdGains(n=n), mstfl.RneaNominal(m), mstfl.Config.law_only())
     np.testing.assert_allclose(ctc.step(q, z, q, z, z), pin.computeGeneralizedGravity(pm, pd, q), atol=1e-9)
     # PID: τ = −K_p e − K_d ė (+ K_i term) + G₀(q) with the nominal's gravity.
-    pid = mstfl.Pid(mstfl.PidGains(200.0, 0.0, 10.0, n=n), mstfl.RneaNominal(m))
+    pid = mstfl.Pid(mstfl.PidGains(200.0, 0.0, 10.0, n=n), mstfl.RneaNominal(m), mstfl.Config.law_only())
     e = np.full(n, 0.01)
     np.testing.assert_allclose(pid.step(q + e, z, q, z, z), -200.0 * e + pin.computeGeneralizedGravity(pm, pd, q + e), atol=1e-9)
 
@@ -285,8 +287,9 @@ def test_bad_out_is_an_array_error_before_the_step(bad):
 
 
 def test_fast_path_reads_strided_and_big_endian_arrays_correctly():
-    ctl_a = mstfl.Ctc(mstfl.PdGains(), mstfl.ConstantInertia(1.0))
-    ctl_b = mstfl.Ctc(mstfl.PdGains(), mstfl.ConstantInertia(1.0))
+    # The law alone: with the default rate limit every step would ramp further from zero.
+    ctl_a = mstfl.Ctc(mstfl.PdGains(), mstfl.ConstantInertia(1.0), mstfl.Config.law_only())
+    ctl_b = mstfl.Ctc(mstfl.PdGains(), mstfl.ConstantInertia(1.0), mstfl.Config.law_only())
     q = np.linspace(-1, 1, 7)
     strided = np.repeat(q, 3)[::3]
     reversed_ = q[::-1].copy()[::-1]

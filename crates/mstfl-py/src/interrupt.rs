@@ -10,12 +10,14 @@
 //! handler), it sets the flag, waits for the worker to stop and returns that exception; the
 //! work's result is dropped, never half returned. The work reads the flag once per control
 //! period (srex-sim `RunOptions::cancel`, `run_many_with`), so it stops within one period
-//! (tens of µs) of the flag being set.
+//! (tens of µs) of the flag being set; a cancelled run skips its metrics, whose cost grows
+//! with the recording (srex-sim `RunOptions::cancel`), so the stop does not depend on how far
+//! the run got.
 //!
 //! Latency from the signal to the exception: at most one [`POLL`] plus the time to take the
-//! GIL and one control period; `tests/test_interrupt.py` measures it (a few ms here). Only
-//! the main thread runs signal handlers (CPython): called from another thread, the work is
-//! not interruptible, as any Python code on that thread is not.
+//! GIL, one control period and the join; `python/tests/test_interrupt.py` measures it against
+//! the 0.1 s. Only the main thread runs signal handlers (CPython): called from
+//! another thread, the work is not interruptible, as any Python code on that thread is not.
 
 use pyo3::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};

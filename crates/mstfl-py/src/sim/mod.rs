@@ -25,8 +25,9 @@ use task::task_arg;
 
 /// Runs `config` on `task` (default: the reproduction's triangle) and returns the result.
 /// Raises `ConfigError` (a `ValueError`) naming the field when the configuration is invalid.
-/// Ctrl-C (any Python signal handler that raises) stops the run within about 10 ms and raises
-/// its exception (`KeyboardInterrupt`); nothing is returned.
+/// Ctrl-C (any Python signal handler that raises) stops the run within 0.1 s (the calling
+/// thread checks for signals every 10 ms) and raises its exception (`KeyboardInterrupt`);
+/// nothing is returned.
 #[pyfunction]
 #[pyo3(signature = (config, task=None))]
 pub fn simulate(py: Python<'_>, config: PyRunConfig, task: Option<&Bound<'_, PyAny>>) -> PyResult<PyRunResult> {
@@ -43,8 +44,8 @@ fn default_threads() -> usize {
 /// Runs every configuration on `task` on `threads` worker threads (default: the CPU count),
 /// GIL released; results in input order, independent of `threads`. Every configuration is
 /// validated before any run starts: an invalid one raises `ConfigError` naming
-/// `configs[i].<field>`, and nothing runs. Ctrl-C stops every run within about 10 ms and
-/// raises `KeyboardInterrupt` (as `simulate`); no result is returned.
+/// `configs[i].<field>`, and nothing runs. Ctrl-C stops every run and raises
+/// `KeyboardInterrupt` within 0.1 s (as `simulate`); no result is returned.
 #[pyfunction]
 #[pyo3(signature = (configs, task=None, threads=None))]
 pub fn simulate_many(py: Python<'_>, configs: Vec<PyRunConfig>, task: Option<&Bound<'_, PyAny>>, #[pyo3(from_py_with = crate::ints::threads)] threads: Option<usize>) -> PyResult<Vec<PyRunResult>> {
