@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import math
 import os
 import statistics
 import sys
@@ -61,9 +62,12 @@ def main() -> None:
     dt = mstfl.PAPER_SAMPLE_PERIOD_S
 
     m_bar = mstfl.model_free_m_bar(model, q=mstfl.srex_home())
-    free = mstfl.Mstfltdc(mstfl.MstflGains.paper(), mstfl.ConstantInertia(m_bar))
-    in_rust = mstfl.Mstfltdc(mstfl.MstflGains.paper(), mstfl.ConstantInertia(m_bar))
-    rnea_ctl = mstfl.Mstfltdc(mstfl.MstflGains.paper(), mstfl.RneaNominal(model))
+    # The default configuration (torque-rate limit, supervision) except the stale-frame check:
+    # the same inputs every call are a stale frame while moving, rejected and, 20 in a row, latched.
+    config = mstfl.Config(supervision=mstfl.Supervision(stale_velocity_rad_s=math.inf))
+    free = mstfl.Mstfltdc(mstfl.MstflGains.paper(), mstfl.ConstantInertia(m_bar), config)
+    in_rust = mstfl.Mstfltdc(mstfl.MstflGains.paper(), mstfl.ConstantInertia(m_bar), config)
+    rnea_ctl = mstfl.Mstfltdc(mstfl.MstflGains.paper(), mstfl.RneaNominal(model), config)
     # Warm up (and check the calls work and agree).
     np.testing.assert_array_equal(free.step(q, qd, q_d, qd_d, qdd_d, dt), in_rust.step(q, qd, q_d, qd_d, qdd_d, dt))
     rnea_ctl.step(q, qd, q_d, qd_d, qdd_d, dt)
