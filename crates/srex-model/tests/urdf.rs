@@ -267,3 +267,22 @@ fn names_come_from_the_urdf() {
     assert_eq!(s.joint_names().map(|n| n.to_string()), core::array::from_fn(|i| format!("joint{}", i + 1)));
     assert_eq!(s.link_name(6), Some("link7"));
 }
+
+// ---- Issue 13: the deployment configuration comes from the URDF's efforts. ----
+
+#[test]
+fn deployment_config_takes_the_urdf_efforts_and_velocities() {
+    let m = load2(&arm("").replacen("effort=\"10\" velocity=\"2\"", "effort=\"7.5\" velocity=\"1.2\"", 1));
+    let c = srex_model::deployment_config(&m, 1e-3).unwrap();
+    assert_eq!(c.limits.tau_max.as_slice(), &[7.5, 10.0]);
+    assert_eq!(c.limits.qd_max.as_slice(), &[1.2 * srex_model::VELOCITY_SANITY_FACTOR, 2.0 * srex_model::VELOCITY_SANITY_FACTOR]);
+    assert_eq!((c.supervision.period_s, c.limits.tau_rate_max[0]), (1e-3, 1000.0));
+    assert!(c.validate_deployment().is_ok());
+    // A joint without a torque limit cannot be deployed: the error names it.
+    let mut lim = *m.limits();
+    lim[1] = srex_model::JointLimits::unlimited();
+    let e = srex_model::deployment_config(&m.with_limits(lim), 1e-3).unwrap_err();
+    assert_eq!((e.parameter, e.joint), ("tau_max", Some(1)));
+    let e = srex_model::deployment_config(&m, 0.0).unwrap_err();
+    assert_eq!(e.parameter, "supervision.period_s");
+}
