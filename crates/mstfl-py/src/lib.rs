@@ -19,7 +19,10 @@ mod check;
 mod controllers;
 mod convert;
 mod errors;
+mod exclusive;
 mod gains;
+mod interrupt;
+mod ints;
 mod model;
 mod sim;
 
@@ -31,7 +34,7 @@ mod _mstfl {
 
     #[pymodule_export]
     use crate::controllers::{
-        PyConfig, PyConstantInertia, PyCtc, PyFault, PyLimits, PyMstfltdc, PyOutput, PyPid, PyRneaNominal, PySafeTorque, PyStsmc, PyTdc,
+        PyConfig, PyConstantInertia, PyCtc, PyFault, PyLimits, PyMstfltdc, PyOutput, PyPid, PyRneaNominal, PySafeTorque, PyStsmc, PySupervision, PyTdc,
     };
 
     #[pymodule_export]
