@@ -281,6 +281,25 @@ fn scan_raw(xml: &str) -> Result<RawFacts, UrdfError> {
     Ok(facts)
 }
 
+/// URDF's `rpy` of a rotation (`R = Rz(yaw) Ry(pitch) Rx(roll)`), accurate to rounding at
+/// every pitch. nalgebra's `euler_angles` takes the pitch from `asin(−R₂₀)`, which near
+/// pitch = ±π/2 (`|R₂₀| → 1`) loses up to `√ε ≈ 1.5e-8` rad, so an export → import round
+/// trip moved such frames. There (`|R₂₀| ≥ 0.99`) the pitch is `atan2(−R₂₀, hypot(R₀₀, R₁₀))`,
+/// the yaw `atan2(R₁₀, R₀₀)`, and the roll the one that completes `Rz(yaw) Ry(pitch)` to `R`
+/// (whatever error the yaw has near the lock is a rotation about the roll axis, which the roll
+/// absorbs). Elsewhere nalgebra's angles are kept, so exports away from the lock are unchanged.
+fn rpy(rot: &UnitQuaternion<f64>) -> [f64; 3] {
+    let m = rot.to_rotation_matrix().into_inner();
+    if m[(2, 0)].abs() < 0.99 {
+        let (r, p, y) = rot.euler_angles();
+        return [r, p, y];
+    }
+    let pitch = (-m[(2, 0)]).atan2(m[(0, 0)].hypot(m[(1, 0)]));
+    let yaw = m[(1, 0)].atan2(m[(0, 0)]);
+    let rest = (UnitQuaternion::from_euler_angles(0.0, pitch, yaw).inverse() * rot).to_rotation_matrix().into_inner();
+    [rest[(2, 1)].atan2(rest[(2, 2)]), pitch, yaw]
+}
+
 fn pose_iso(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let r = UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]);
     Isometry3::from_parts(Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]), r)
@@ -479,8 +498,11 @@ fn chain_model<'r, const N: usize>(path: &[&'r urdf_rs::Joint], base: &'r str, f
             let k = seg.map_or(0, |s| s + 1);
             c.placements[k] = t * o;
             let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
-            if !a.iter().all(|x| x.is_finite()) || a.norm() < 1e-12 {
-                return Err(UrdfError::BadJoint { joint: j.name.clone(), reason: "<axis> must be finite and non-zero".to_string() });
+            // The length too must be finite (components near f64::MAX overflow it), or the
+            // model refuses the axis without naming the joint.
+            let n = a.norm();
+            if !a.iter().all(|x| x.is_finite()) || !n.is_finite() || n < 1e-12 {
+                return Err(UrdfError::BadJoint { joint: j.name.clone(), reason: "<axis> must be finite, non-zero and of finite length".to_string() });
             }
             c.axes[k] = a;
             c.kinds[k] = if j.joint_type == JointType::Prismatic { JointKind::Prismatic } else { JointKind::Revolute };
@@ -585,7 +607,7 @@ impl<const N: usize> Model<f64, N> {
         let big = 1e9;
         let fin = |x: f64| x.clamp(-big, big);
         let pose = |iso: &Isometry3<f64>| {
-            let (r, p, y) = iso.rotation.euler_angles();
+            let [r, p, y] = rpy(&iso.rotation);
             let t = iso.translation.vector;
             urdf_rs::Pose { xyz: urdf_rs::Vec3([t[0], t[1], t[2]]), rpy: urdf_rs::Vec3([r, p, y]) }
         };
