@@ -13,7 +13,7 @@ use crate::{Num, Vect, all_finite};
 use arbitrary::Arbitrary;
 use mstfl_core::{
     Config, ConstantInertia, Controller, Ctc, FaultKind, Law, Limits, Measurement, MstflGains, Mstfltdc, NominalModel, PdGains, Pid, PidGains, Reference, SafeTorque, Stsmc,
-    StsmcGains, Tdc, TdeVelocity,
+    StsmcGains, Supervision, Tdc, TdeVelocity,
 };
 use nalgebra::{RealField, SVector};
 
@@ -63,6 +63,34 @@ pub struct LimitsIn {
     pub dt_max: Option<Num>,
 }
 
+/// The configuration the fuzzed fields start from.
+#[derive(Arbitrary, Clone, Debug)]
+pub enum BaseIn {
+    /// `Config::default()` (rate limit and supervision on).
+    Default,
+    /// `Config::law_only()` (the law as published).
+    LawOnly,
+    /// `Config::deployment(period_s, tau_max)` (falls back to the default when refused).
+    Deployment(Num, Vect),
+}
+
+/// Supervision settings; `None` keeps the base configuration's.
+#[derive(Arbitrary, Clone, Debug, Default)]
+pub struct SupervisionIn {
+    /// `period_s`, s.
+    pub period_s: Option<Num>,
+    /// `dt_window`, relative to the period.
+    pub dt_window: Option<(Num, Num)>,
+    /// `jump_margin_rad`, rad.
+    pub jump_margin_rad: Option<Num>,
+    /// `stale_velocity_rad_s`, rad/s.
+    pub stale_velocity_rad_s: Option<Num>,
+    /// `max_following_error_rad`, rad.
+    pub max_following_error_rad: Option<Num>,
+    /// `max_consecutive_events`.
+    pub max_consecutive_events: Option<u16>,
+}
+
 /// One call on the controller.
 #[derive(Arbitrary, Clone, Debug)]
 pub enum StepIn {
@@ -97,8 +125,12 @@ pub struct Case {
     pub law: LawIn,
     /// Nominal model.
     pub nominal: NominalIn,
+    /// The configuration the fields below overwrite.
+    pub base: BaseIn,
     /// Limits.
     pub limits: LimitsIn,
+    /// Supervision.
+    pub supervision: SupervisionIn,
     /// `tde_cutoff_hz` (`None` = 0).
     pub tde_cutoff_hz: Option<Num>,
     /// `actuation_delay_samples` (any `u8`, so values above the maximum are tried).
@@ -125,7 +157,18 @@ pub fn check(case: &Case) {
 }
 
 fn config<T: RealField + Copy, const N: usize>(case: &Case) -> Config<T, N> {
-    let d = Limits::<T, N>::default();
+    let base = match &case.base {
+        BaseIn::Default => Config::default(),
+        BaseIn::LawOnly => Config::law_only(),
+        BaseIn::Deployment(p, tau) => match Config::deployment(p.to(), tau.get(nalgebra::convert(10.0))) {
+            Ok(c) => c,
+            Err(e) => {
+                assert!(!e.parameter.is_empty() && !e.reason.is_empty(), "unnamed GainError {e:?}");
+                Config::default()
+            }
+        },
+    };
+    let d = base.limits;
     let l = &case.limits;
     let v = |x: &Option<Vect>, def: SVector<T, N>| x.as_ref().map_or(def, |x| x.get(def[0]));
     let limits = Limits {
@@ -137,15 +180,26 @@ fn config<T: RealField + Copy, const N: usize>(case: &Case) -> Config<T, N> {
         qd_max: v(&l.qd_max, d.qd_max),
         qdd_max: v(&l.qdd_max, d.qdd_max),
         dt_max: l.dt_max.map_or(d.dt_max, Num::to),
-        ..Limits::default()
+        ..d
+    };
+    let (s, b) = (&case.supervision, base.supervision);
+    let supervision = Supervision {
+        period_s: s.period_s.map_or(b.period_s, Num::to),
+        dt_window: s.dt_window.map_or(b.dt_window, |(lo, hi)| [lo.to(), hi.to()]),
+        jump_margin_rad: s.jump_margin_rad.map_or(b.jump_margin_rad, Num::to),
+        stale_velocity_rad_s: s.stale_velocity_rad_s.map_or(b.stale_velocity_rad_s, Num::to),
+        max_following_error_rad: s.max_following_error_rad.map_or(b.max_following_error_rad, Num::to),
+        max_consecutive_events: s.max_consecutive_events.unwrap_or(b.max_consecutive_events),
+        ..b
     };
     Config {
         limits,
-        tde_cutoff_hz: case.tde_cutoff_hz.map_or(T::zero(), Num::to),
+        supervision,
+        tde_cutoff_hz: case.tde_cutoff_hz.map_or(base.tde_cutoff_hz, Num::to),
         actuation_delay_samples: usize::from(case.actuation_delay_samples),
         tde_velocity: if case.position_difference { TdeVelocity::PositionDifference } else { TdeVelocity::Sampled },
-        safe_torque: if case.hold_gravity { SafeTorque::HoldGravity } else { SafeTorque::Zero },
-        ..Config::default()
+        safe_torque: if case.hold_gravity { SafeTorque::HoldGravity } else { base.safe_torque },
+        ..base
     }
 }
 
@@ -179,9 +233,21 @@ fn with_law<T: RealField + Copy, const N: usize, M: NominalModel<T, N>>(case: &C
     }
 }
 
+/// Outcome counts over every `drive` call in this process (`[Ok without event, Ok with an
+/// event, Err]`), for checking what a corpus exercises.
+pub static OUTCOMES: [std::sync::atomic::AtomicU64; 3] = [const { std::sync::atomic::AtomicU64::new(0) }; 3];
+
+fn count(i: usize) {
+    OUTCOMES[i].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+}
+
 /// Steps the controller through the case's calls, asserting the invariants.
 pub fn drive<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>>(case: &Case, mut ctl: Controller<T, N, L, M>) {
     let tau_max = ctl.config().limits.tau_max;
+    let max_events = ctl.config().supervision.max_consecutive_events;
+    // The last torque returned (what a held sample repeats) and the events in a row.
+    let mut last_tau = SVector::<T, N>::zeros();
+    let mut events_in_a_row = 0u32;
     let zero = SVector::<T, N>::zeros();
     let mut meas = Measurement { q: zero, qd: zero };
     let mut reference = Reference { q: zero, qd: zero, qdd: zero };
@@ -193,6 +259,8 @@ pub fn drive<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<
                 ctl.reset();
                 assert!(ctl.fault().is_none(), "step {k}: fault survives reset()");
                 latched = None;
+                last_tau = SVector::zeros();
+                events_in_a_row = 0;
                 continue;
             }
             StepIn::Fresh(q, qd, rq, rqd, rqdd, dt) => {
@@ -210,6 +278,7 @@ pub fn drive<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<
         let within = |tau: &SVector<T, N>| (0..N).all(|i| !tau_max[i].is_finite() || tau[i].abs() <= tau_max[i]);
         match ctl.step(&meas, &reference, dt) {
             Ok(out) => {
+                count(usize::from(out.event.is_some()));
                 assert!(latched.is_none(), "step {k}: Ok after an Err without reset()");
                 assert!(ctl.fault().is_none(), "step {k}: Ok with a latched fault");
                 assert!(all_finite(&out.tau), "step {k}: non-finite torque {:?}", out.tau);
@@ -217,8 +286,24 @@ pub fn drive<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<
                 for (name, term) in mstfl_core::Output::<T, N>::TERM_NAMES.iter().zip(out.terms()) {
                     assert!(all_finite(&term), "step {k}: Ok output term {name} not finite: {term:?}");
                 }
+                match out.event {
+                    Some(f) => {
+                        events_in_a_row += 1;
+                        assert!(events_in_a_row < u32::from(max_events), "step {k}: {events_in_a_row} events in a row without latching (max {max_events})");
+                        match f.kind {
+                            // Computed normally with the elapsed time.
+                            FaultKind::Late => {}
+                            // Rejected: the previous torque is held.
+                            FaultKind::Early | FaultKind::Jump | FaultKind::Stale => assert_eq!(out.tau, last_tau, "step {k}: a rejected sample ({f}) does not hold the torque"),
+                            other => panic!("step {k}: Ok with event kind {other:?}"),
+                        }
+                    }
+                    None => events_in_a_row = 0,
+                }
+                last_tau = out.tau;
             }
             Err(e) => {
+                count(2);
                 assert!(all_finite(&e.tau), "step {k}: non-finite safe torque {:?} ({})", e.tau, e.fault);
                 assert!(within(&e.tau), "step {k}: safe torque {:?} beyond tau_max {:?}", e.tau, tau_max);
                 assert!(e.fault.joint.is_none_or(|j| usize::from(j) < N), "step {k}: fault names joint {:?} of {N}", e.fault.joint);

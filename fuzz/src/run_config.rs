@@ -17,7 +17,7 @@ use srex_model::Subject;
 use srex_sim::{ConfigError, ControllerSpec, DriveConfig, HumanConfig, NominalSpec, PlantKind, RunConfig, Spasticity, Trajectory, Tremor, VelocitySource};
 
 /// The top-level fields of `RunConfig`: every error's path starts with one of them.
-pub const FIELDS: [&str; 18] = [
+pub const FIELDS: [&str; 19] = [
     "controller",
     "nominal",
     "truth",
@@ -36,6 +36,7 @@ pub const FIELDS: [&str; 18] = [
     "sample_period_s",
     "duration_s",
     "seed",
+    "deployment",
 ];
 
 /// A scalar `f64` field of `RunConfig` (per-joint ones take the joint from [`Set::F64`]).
@@ -167,6 +168,8 @@ pub enum Set {
     Subject(bool),
     /// `nominal`: RNEA (true) or model-free at its current scale.
     Rnea(bool),
+    /// `deployment`: the controller's deployment configuration (true) or the law as published.
+    Deployment(bool),
     /// `duration_s = None` (the task's duration; the harness caps it).
     NoDuration,
     /// The controller and gains (kept unchanged when the gains constructor refuses them).
@@ -342,6 +345,7 @@ pub fn apply(cfg: &mut RunConfig, s: &Set) {
                 }
             }
         }
+        Set::Deployment(b) => cfg.deployment = *b,
         Set::NoDuration => cfg.duration_s = None,
         Set::Controller(law) => {
             if let Some(c) = controller_spec(law) {
@@ -353,9 +357,9 @@ pub fn apply(cfg: &mut RunConfig, s: &Set) {
 
 /// Most control periods a fuzzed run simulates, and most physics substeps over the run: a
 /// run stays below about 20 ms of wall time.
-pub const MAX_RUN_STEPS: usize = 16;
+pub const MAX_RUN_STEPS: usize = 8;
 /// See [`MAX_RUN_STEPS`].
-pub const MAX_RUN_SUBSTEPS: usize = 2000;
+pub const MAX_RUN_SUBSTEPS: usize = 400;
 
 fn check_error(e: &ConfigError, what: &str) {
     let top = e.field.split(['.', '[']).next().unwrap_or("");
