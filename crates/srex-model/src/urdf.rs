@@ -284,13 +284,15 @@ fn scan_raw(xml: &str) -> Result<RawFacts, UrdfError> {
 /// URDF's `rpy` of a rotation (`R = Rz(yaw) Ry(pitch) Rx(roll)`), accurate to rounding at
 /// every pitch. nalgebra's `euler_angles` takes the pitch from `asin(−R₂₀)`, which near
 /// pitch = ±π/2 (`|R₂₀| → 1`) loses up to `√ε ≈ 1.5e-8` rad, so an export → import round
-/// trip moved such frames. There (`|R₂₀| ≥ 0.99`) the pitch is `atan2(−R₂₀, hypot(R₀₀, R₁₀))`,
-/// the yaw `atan2(R₁₀, R₀₀)`, and the roll the one that completes `Rz(yaw) Ry(pitch)` to `R`
+/// trip moved such frames (by 0.07 rad at `rpy = 1.5 π/2 0`, where `R₂₀` rounds to
+/// `−1 + 2e-16`). There (`0.99 ≤ |R₂₀| < 1`) the pitch is `atan2(−R₂₀, hypot(R₀₀, R₁₀))`, the
+/// yaw `atan2(R₁₀, R₀₀)`, and the roll the one that completes `Rz(yaw) Ry(pitch)` to `R`
 /// (whatever error the yaw has near the lock is a rotation about the roll axis, which the roll
-/// absorbs). Elsewhere nalgebra's angles are kept, so exports away from the lock are unchanged.
+/// absorbs). Elsewhere, and at the exact lock `|R₂₀| = 1` (its own exact branch), nalgebra's
+/// angles are kept, so those exports are unchanged bit for bit.
 fn rpy(rot: &UnitQuaternion<f64>) -> [f64; 3] {
     let m = rot.to_rotation_matrix().into_inner();
-    if m[(2, 0)].abs() < 0.99 {
+    if m[(2, 0)].abs() < 0.99 || m[(2, 0)].abs() >= 1.0 {
         let (r, p, y) = rot.euler_angles();
         return [r, p, y];
     }
