@@ -282,14 +282,15 @@ fn scan_raw(xml: &str) -> Result<RawFacts, UrdfError> {
 }
 
 /// URDF's `rpy` of a rotation (`R = Rz(yaw) Ry(pitch) Rx(roll)`), accurate to rounding at
-/// every pitch. nalgebra's `euler_angles` takes the pitch from `asin(−R₂₀)`, which near
-/// pitch = ±π/2 (`|R₂₀| → 1`) loses up to `√ε ≈ 1.5e-8` rad, so an export → import round
-/// trip moved such frames (by 0.07 rad at `rpy = 1.5 π/2 0`, where `R₂₀` rounds to
-/// `−1 + 2e-16`). There (`0.99 ≤ |R₂₀| < 1`) the pitch is `atan2(−R₂₀, hypot(R₀₀, R₁₀))`, the
-/// yaw `atan2(R₁₀, R₀₀)`, and the roll the one that completes `Rz(yaw) Ry(pitch)` to `R`
-/// (whatever error the yaw has near the lock is a rotation about the roll axis, which the roll
-/// absorbs). Elsewhere, and at the exact lock `|R₂₀| = 1` (its own exact branch), nalgebra's
-/// angles are kept, so those exports are unchanged bit for bit.
+/// every pitch. Near pitch = ±π/2 (`0.99 ≤ |R₂₀| < 1`) nalgebra's `euler_angles` (pitch from
+/// `asin(−R₂₀)`, then roll and yaw divided by its cosine) is inaccurate: its angles give back
+/// the rotation only to 0.07 rad at `rpy = 1.5 π/2 0` (where `R₂₀` rounds to `−1 + 2e-16`),
+/// to 7e-9 rad at a pitch of 1.5707963, so an export → import round trip moved such frames.
+/// There the pitch is `atan2(−R₂₀, hypot(R₀₀, R₁₀))`, the yaw `atan2(R₁₀, R₀₀)`, and the roll
+/// the one that completes `Rz(yaw) Ry(pitch)` to `R` (the yaw's error near the lock is a
+/// rotation about the roll axis, which the roll absorbs). Elsewhere, and at the exact lock
+/// `|R₂₀| = 1` (nalgebra's own exact branch), nalgebra's angles are kept, so those exports
+/// are unchanged bit for bit.
 fn rpy(rot: &UnitQuaternion<f64>) -> [f64; 3] {
     let m = rot.to_rotation_matrix().into_inner();
     if m[(2, 0)].abs() < 0.99 || m[(2, 0)].abs() >= 1.0 {
