@@ -478,6 +478,9 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
             return Err(self.latch(Fault { signal: Signal::TrackingError, joint: Some(j as u8), kind: FaultKind::OutOfRange }));
         }
         // The time since the last accepted sample: `dt` itself unless samples were rejected.
+        // TDE and the law's integrals span it; the rate limit does not: the held torque was
+        // commanded at every rejected sample, so this command's change is over `dt` alone.
+        let dt_command = dt;
         let dt = self.monitor.accept(&meas.q, dt);
         self.last_valid_q = Some(meas.q);
 
@@ -521,7 +524,7 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         if let Some(j) = first_non_finite(&tau_unsat) {
             return Err(self.latch(Fault { signal: Signal::Nominal, joint: Some(j), kind: FaultKind::NonFinite }));
         }
-        let tau = self.saturate(&tau_unsat, dt);
+        let tau = self.saturate(&tau_unsat, dt_command);
         // The acceleration realised by the applied torque (step 6 above).
         let v = match v_cmd {
             Some(v) if tau == tau_unsat => v,

@@ -13,7 +13,9 @@
 //!
 //! A rejected sample does not touch the controller's state except the supervision's own
 //! (its `dt` is added to the next accepted sample's `Δt`, so the TDE acceleration and the
-//! integrals span the real time since the last sample they used). The held torque is the last
+//! integrals span the real time since the last sample they used; the torque-rate limit
+//! applies over the current `dt` alone, since the held torque was the command of every
+//! rejected sample). The held torque is the last
 //! torque returned (already saturated and rate-limited), as a drive's zero-order hold would
 //! keep it. `max_consecutive_events = 20` follows libfranka, which stops the robot after 20
 //! lost packets (`franka::Robot` "communication_constraints_violation"; at 1 kHz, 20 ms; here

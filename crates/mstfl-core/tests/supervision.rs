@@ -34,7 +34,9 @@ fn warm(c: &mut impl Control<f64, N>, k: usize) {
 
 #[test]
 fn a_rejected_sample_is_a_sample_that_never_arrived() {
-    let cfg = Config::default();
+    // Without a rate limit: with one, the command after a rejected sample is limited over its
+    // own period, the skipping controller's over the summed one (next test).
+    let cfg = Config { limits: Config::<f64, N>::law_only().limits, ..Config::default() };
     for (name, bad_dt, bad_meas) in [
         ("early", 0.3 * P, None),
         ("jump", P, Some(Measurement { q: meas(10.0 * P).q + V::new(0.0, 0.5, 0.0), qd: meas(10.0 * P).qd })),
@@ -63,6 +65,25 @@ fn a_rejected_sample_is_a_sample_that_never_arrived() {
         assert_eq!(oa, ob, "{name}: output after the rejected sample");
         assert_eq!(oa.event, None);
     }
+}
+
+#[test]
+fn the_rate_limit_holds_per_command_after_rejected_samples() {
+    // Ten stale frames, then a fresh one that asks for a large change: the change is at
+    // most 1000 N·m/s over the one period since the last (held) command.
+    let mut c = ctl(Config::default());
+    warm(&mut c, 10);
+    let m = meas(9.0 * P);
+    let held = c.step(&m, &reference(9.0 * P), P).unwrap().tau;
+    for _ in 0..10 {
+        let o = c.step(&m, &reference(9.0 * P), P).unwrap();
+        assert_eq!((o.event.map(|e| e.kind), o.tau), (Some(FaultKind::Stale), held));
+    }
+    let t = 20.0 * P;
+    let far = Reference { q: reference(t).q + V::repeat(0.3), ..reference(t) };
+    let o = c.step(&meas(t), &far, P).unwrap();
+    assert!((o.tau_unsat - held).amax() > 1000.0 * P * 2.0, "the test asks for more than the limit");
+    assert!((o.tau - held).amax() <= 1000.0 * P * (1.0 + 1e-12), "{} vs {}", o.tau, held);
 }
 
 #[test]

@@ -20,16 +20,6 @@ fn rows_of<'a>(c: &'a Campaign, kind: &'a str) -> impl Iterator<Item = &'a Fault
     c.rows.iter().filter(move |r| r.kind == kind)
 }
 
-/// Most rejected samples in a row a fault can cause (spike 1, dropout its length, capped at
-/// the 19 before the 20th event latches).
-fn rejected_in_a_row(f: &Injection) -> u64 {
-    match *f {
-        Injection::PositionSpike { .. } => 1,
-        Injection::Dropout { samples } => (samples as u64).min(19),
-        _ => 0,
-    }
-}
-
 #[test]
 fn the_campaign_meets_its_thresholds_and_the_docs_are_its_output() {
     let c = campaign(&CampaignOptions::default(), &|_| {}).unwrap();
@@ -79,11 +69,10 @@ fn the_campaign_meets_its_thresholds_and_the_docs_are_its_output() {
     }
     assert!(c.rows.iter().all(|r| r.resets <= 1), "one reset per fault");
 
-    // Torque rate: within the limit while running, except right after rejected samples, where
-    // the limit is applied over the time since the last accepted one (n rejected in a row:
-    // up to (n + 1)× the limit in one period).
-    for (r, f) in with_fault() {
-        let bound = RATE_LIMIT * (1 + rejected_in_a_row(f)) as f64 * (1.0 + 1e-9);
+    // Torque rate: within the limit while running, after rejected samples too (the limit
+    // applies over each command's own period).
+    for (r, _) in with_fault() {
+        let bound = RATE_LIMIT * (1.0 + 1e-9);
         assert!(r.max_tau_rate_running_nm_s <= bound, "{} {}: running |τ̇| {} > {bound}", r.fault, r.subject, r.max_tau_rate_running_nm_s);
     }
 
