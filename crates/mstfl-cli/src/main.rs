@@ -1,7 +1,9 @@
 //! `mstfl`: the project's front door. See `mstfl --help`.
 
 mod check;
+mod outputs;
 mod reproduce;
+mod signals;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -40,16 +42,24 @@ fn main() -> ExitCode {
         }
     };
     let result = match &cli.command {
-        Command::CheckGains(a) => check::run(a),
-        Command::Reproduce(a) => reproduce::run(a),
-        Command::Simulate(a) => simulate::run_simulate(a),
-        Command::ExportUrdf(a) => simulate::run_export(a),
+        Command::CheckGains(a) => check::run(a).map(|()| ExitCode::SUCCESS),
+        Command::Reproduce(a) => signals::Signals::install().and_then(|s| reproduce::run(a, &s)),
+        Command::Simulate(a) => signals::Signals::install().and_then(|s| simulate::run_simulate(a, &s)),
+        Command::ExportUrdf(a) => simulate::run_export(a).map(|()| ExitCode::SUCCESS),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(msg) => {
             eprintln!("error: {msg}");
             ExitCode::FAILURE
         }
     }
+}
+
+/// Writes `text` to standard output; a failure (a full disk, a closed pipe) is an error
+/// naming standard output instead of a panic.
+pub fn print_stdout(text: &str) -> Result<(), String> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes()).and_then(|()| out.flush()).map_err(|e| format!("writing standard output: {e}"))
 }

@@ -1,17 +1,23 @@
 //! `mstfl simulate`: one closed-loop run with every option, and `mstfl export-urdf`.
 
+use crate::signals::Signals;
 use clap::Args;
-use mstfl_core::{MstflGains, PAPER_SAMPLE_PERIOD_S, PdGains, PidGains, StsmcGains};
+use mstfl_core::{MstflGains, Output, PAPER_SAMPLE_PERIOD_S, PdGains, PidGains, StsmcGains};
 use nalgebra::SVector;
+use serde::Serialize;
 use srex_model::{SrexParams, Subject, srex};
-use srex_report::plots::run_figures;
+use srex_report::atomic::{FileError, FileOp};
+use srex_report::plots::run_figure_jobs;
 use srex_report::reproduce::task_at_speed;
-use srex_report::{McapOptions, write_csv_file, write_mcap_file};
+use srex_report::run_dir::RunDir;
+use srex_report::{LogError, McapLog, McapOptions, write_csv};
 use srex_sim::{
-    BASELINE_PD_OMEGA, BASELINE_PID, ControllerSpec, DEFAULT_M_BAR_SCALE, JointSineTask, NominalSpec, ParameterError, PlantKind, Profile, RunConfig, SensorConfig, Trajectory, TruthConfig,
-    VelocitySource, run,
+    BASELINE_PD_OMEGA, BASELINE_PID, ControllerSpec, DEFAULT_M_BAR_SCALE, JointSineTask, NominalSpec, ParameterError, PlantKind, Profile, RunConfig, RunOptions, RunResult, Sample, SensorConfig,
+    Trajectory, TruthConfig, VelocitySource, run_metadata, run_with,
 };
+use std::ops::ControlFlow;
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 /// Table 1's value of a per-joint MSTFLTDC gain (every joint is equal), for CLI defaults.
 fn paper(f: fn(&MstflGains<f64, 7>) -> &SVector<f64, 7>) -> f64 {
@@ -22,7 +28,7 @@ fn paper(f: fn(&MstflGains<f64, 7>) -> &SVector<f64, 7>) -> f64 {
 /// the triangle task, the reproduction's plant and sensor settings ([`RunConfig::paper`]).
 /// Every default is read from the library's constructors; every value is checked by
 /// [`RunConfig::validate`] (the error names the field).
-#[derive(Args, Debug)]
+#[derive(Args, Debug, Serialize)]
 pub struct SimulateArgs {
     /// Controller: mstfltdc, stsmc, tdc, ctc or pid.
     #[arg(long, default_value = "mstfltdc")]
@@ -133,10 +139,15 @@ pub struct SimulateArgs {
     /// Master seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Output directory for MCAP, CSV and figures (nothing is written without it).
+    /// Output directory (a run directory with manifest.json) for the MCAP log, written while
+    /// the run runs, the CSV and the figures (nothing is written without it). It must be new
+    /// or empty, unless --force.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Print the metrics as JSON.
+    /// Replace the run in --out whole (it is written beside it and swapped in when done).
+    #[arg(long, alias = "replace")]
+    force: bool,
+    /// Print the metrics as JSON (non-finite numbers as "NaN", "Infinity", "-Infinity").
     #[arg(long)]
     json: bool,
 }
@@ -233,54 +244,140 @@ pub fn config(a: &SimulateArgs) -> Result<RunConfig, String> {
     Ok(cfg)
 }
 
-/// Runs `simulate`.
-pub fn run_simulate(a: &SimulateArgs) -> Result<(), String> {
+/// Runs `simulate`: the configuration is checked first, then `--out` is opened (a run
+/// directory), the run streams its MCAP log (srex-report `McapLog`, chunks every 0.25 s of
+/// simulated time) and the metrics are printed; then the CSV and the figures are written
+/// and the manifest last. A signal stops the run after its current sample; the MCAP is
+/// closed (complete up to that sample), the CSV and the figures are skipped, the manifest
+/// says `interrupted` with `stopped_at_s`, and the exit code is 130 (SIGINT) or 143 (SIGTERM).
+pub fn run_simulate(a: &SimulateArgs, signals: &Signals) -> Result<ExitCode, String> {
     let cfg = config(a)?;
     let task: Box<dyn Trajectory<7> + Sync> = match a.task.as_str() {
         "triangle" => Box::new(task_at_speed(a.speed).map_err(|e| e.to_string())?),
         "elbow" => Box::new(JointSineTask::elbow_flexion()),
         other => return Err(format!("--task must be 'triangle' or 'elbow' (got '{other}')")),
     };
+    cfg.validate().map_err(|e| format!("invalid configuration: {e}"))?;
+    let samples = cfg.steps_for(cfg.duration_s.unwrap_or_else(|| task.duration())).map_err(|e| format!("invalid configuration: {e}"))?;
+    let Some(out) = &a.out else {
+        return simulate(a, &cfg, task.as_ref(), samples, None, signals).map(|_| exit_code(signals));
+    };
+    let config = serde_json::json!({"arguments": a, "run_config": format!("{cfg:?}"), "samples": samples});
+    let mut dir = crate::outputs::open(out, a.force, "mstfl simulate", config, signals)?;
+    let result = simulate(a, &cfg, task.as_ref(), samples, Some(&mut dir), signals);
+    let details = match &result {
+        Ok((r, messages)) => serde_json::json!({
+            "stopped_at_s": r.stopped_at, "samples": r.recording.len(), "mcap_messages": messages,
+            "mcap_flush_interval_s": McapOptions::default().flush_interval_s,
+        }),
+        Err(_) => serde_json::json!({}),
+    };
+    crate::outputs::finish(dir, result.map(|_| ()), signals, details)
+}
+
+fn exit_code(signals: &Signals) -> ExitCode {
+    match signals.received() {
+        Some((name, code)) => {
+            eprintln!("interrupted by {name}");
+            ExitCode::from(code)
+        }
+        None => ExitCode::SUCCESS,
+    }
+}
+
+/// The run, its printed metrics and (with `dir`) its files; returns the run and the number of
+/// MCAP messages written.
+fn simulate(a: &SimulateArgs, cfg: &RunConfig, task: &(dyn Trajectory<7> + Sync), samples: usize, mut dir: Option<&mut RunDir>, signals: &Signals) -> Result<(RunResult, u64), String> {
+    let stem = cfg.controller.name().to_lowercase();
+    let names: Vec<String> = Output::<f64, 7>::TERM_NAMES.iter().map(|s| s.to_string()).collect();
+    let log_error = |dir: &RunDir, path: &std::path::Path, e: LogError| match e {
+        LogError::File(f) => f.to_string(),
+        e => FileError::new(FileOp::Writing, &dir.shown(path), e).to_string(),
+    };
+    let mut log = match &dir {
+        Some(d) => {
+            let path = d.root().join(format!("{stem}.mcap"));
+            let file = d.open(&path).map_err(|e| e.to_string())?;
+            Some((McapLog::<_, 7>::new(file, &run_metadata(cfg, task), &names, samples, &McapOptions::default()).map_err(|e| log_error(d, &path, e))?, path))
+        }
+        None => None,
+    };
+    let mut log_failure = None;
+    let flag = signals.flag();
     let t0 = std::time::Instant::now();
-    let r = run(&cfg, task.as_ref()).map_err(|e| format!("invalid configuration: {e}"))?;
+    let r = {
+        let mut observer = |s: &Sample<'_, 7>| {
+            if let Some((l, _)) = &mut log {
+                if let Err(e) = l.push(s) {
+                    log_failure = Some(e);
+                    return ControlFlow::Break(());
+                }
+            }
+            ControlFlow::Continue(())
+        };
+        run_with(cfg, task, RunOptions { observer: Some(&mut observer), cancel: Some(&flag), record: true })
+    };
+    if let (Some(e), Some(d), Some((_, path))) = (log_failure, &dir, &log) {
+        return Err(log_error(d, path, e));
+    }
+    let r = r.map_err(|e| format!("invalid configuration: {e}"))?;
+    print_metrics(a, cfg, &r, t0.elapsed().as_secs_f64())?;
+    let Some(dir) = dir.as_deref_mut() else { return Ok((r, 0)) };
+    let mut messages = 0;
+    if let Some((l, path)) = log {
+        let (n, file) = l.finish().map_err(|e| log_error(dir, &path, e))?;
+        messages = n;
+        dir.commit(file).map_err(|e| e.to_string())?;
+    }
+    if r.stopped_at.is_some() || dir.cancelled() {
+        return Ok((r, messages));
+    }
+    let root = dir.root().to_path_buf();
+    dir.write(&root.join(format!("{stem}.csv")), |f| write_csv(&r.recording, f)).map_err(|e| e.to_string())?;
+    for (path, render) in run_figure_jobs(&r.recording, &root, &stem, cfg.controller.name()) {
+        if dir.cancelled() {
+            break;
+        }
+        dir.render(&path, render).map_err(|e| e.to_string())?;
+    }
+    Ok((r, messages))
+}
+
+fn print_metrics(a: &SimulateArgs, cfg: &RunConfig, r: &RunResult, elapsed_s: f64) -> Result<(), String> {
     let m = &r.metrics;
     if a.json {
-        let mut v = serde_json::to_value(m).map_err(|e| format!("metrics to JSON: {e}"))?;
+        let mut v = srex_report::json::to_value(m).map_err(|e| format!("metrics to JSON: {e}"))?;
         v["controller"] = cfg.controller.name().into();
         v["gains"] = cfg.controller.gains_json();
         v["seed"] = cfg.seed.into();
         v["stable"] = r.stable().into();
         v["unstable_reasons"] = r.stability().describe().into();
         v["fault"] = r.fault.as_ref().map(|(t, f)| format!("t = {t:.4} s: {f}")).into();
-        println!("{}", serde_json::to_string_pretty(&v).map_err(|e| format!("metrics to JSON: {e}"))?);
-    } else {
-        println!("{} on the {} plant, {:.2} s simulated in {:.2} s", cfg.controller.name(), cfg.plant.name(), r.recording.t.last().copied().unwrap_or(0.0), t0.elapsed().as_secs_f64());
-        println!("  joint RMS error   {:.6} rad", m.rms_error_rad);
-        println!("  Cartesian RMS     {:.6} m", m.rms_error_cartesian_m);
-        println!("  max joint error   {:.6} rad ({:.3}°)", m.max_error_rad, m.max_error_rad.to_degrees());
-        println!("  RMS torque        {:.4} N·m", m.rms_torque_nm);
-        println!("  chattering index  {:.5}", m.chattering);
-        println!("  torque TV         {:.1} N·m/s", m.torque_tv_per_s);
-        println!("  worst-joint chattering {:.4} N·m ({:.2} % of its limit)", m.chattering_max_nm, 100.0 * m.chattering_max_rel);
-        println!("  torque saturated  {:.1} % of samples", 100.0 * m.saturation_fraction);
-        println!("  reaching active   {:.1} % of samples", 100.0 * m.reaching_active_fraction);
-        let v = r.stability();
-        println!("  stable            {}", if v.is_stable() { "yes".to_string() } else { format!("NO: {}", v.describe().join("; ")) });
-        if let Some((t, f)) = &r.fault {
-            println!("  FAULT at t = {t:.4} s: {f}");
-        }
+        v["stopped_at_s"] = srex_report::json::to_value(&r.stopped_at).map_err(|e| format!("metrics to JSON: {e}"))?;
+        let text = serde_json::to_string_pretty(&v).map_err(|e| format!("metrics to JSON: {e}"))?;
+        return crate::print_stdout(&format!("{text}\n"));
     }
-    if let Some(out) = &a.out {
-        std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-        let stem = cfg.controller.name().to_lowercase();
-        let mcap = out.join(format!("{stem}.mcap"));
-        write_mcap_file(&r.recording, &mcap, &McapOptions::default()).map_err(|e| format!("{}: {e}", mcap.display()))?;
-        let csv = out.join(format!("{stem}.csv"));
-        write_csv_file(&r.recording, &csv).map_err(|e| format!("{}: {e}", csv.display()))?;
-        run_figures(&r.recording, out, &stem, cfg.controller.name()).map_err(|e| format!("figures in {}: {}", out.display(), e.0))?;
-        eprintln!("wrote {}", out.display());
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(s, "{} on the {} plant, {:.2} s simulated in {:.2} s", cfg.controller.name(), cfg.plant.name(), r.recording.t.last().copied().unwrap_or(0.0), elapsed_s);
+    if let Some(t) = r.stopped_at {
+        let _ = writeln!(s, "  STOPPED at t = {t:.4} s (interrupted): the metrics cover [0, {t:.4}] s");
     }
-    Ok(())
+    let _ = writeln!(s, "  joint RMS error   {:.6} rad", m.rms_error_rad);
+    let _ = writeln!(s, "  Cartesian RMS     {:.6} m", m.rms_error_cartesian_m);
+    let _ = writeln!(s, "  max joint error   {:.6} rad ({:.3}°)", m.max_error_rad, m.max_error_rad.to_degrees());
+    let _ = writeln!(s, "  RMS torque        {:.4} N·m", m.rms_torque_nm);
+    let _ = writeln!(s, "  chattering index  {:.5}", m.chattering);
+    let _ = writeln!(s, "  torque TV         {:.1} N·m/s", m.torque_tv_per_s);
+    let _ = writeln!(s, "  worst-joint chattering {:.4} N·m ({:.2} % of its limit)", m.chattering_max_nm, 100.0 * m.chattering_max_rel);
+    let _ = writeln!(s, "  torque saturated  {:.1} % of samples", 100.0 * m.saturation_fraction);
+    let _ = writeln!(s, "  reaching active   {:.1} % of samples", 100.0 * m.reaching_active_fraction);
+    let v = r.stability();
+    let _ = writeln!(s, "  stable            {}", if v.is_stable() { "yes".to_string() } else { format!("NO: {}", v.describe().join("; ")) });
+    if let Some((t, f)) = &r.fault {
+        let _ = writeln!(s, "  FAULT at t = {t:.4} s: {f}");
+    }
+    crate::print_stdout(&s)
 }
 
 /// Options of `export-urdf`.
@@ -303,10 +400,7 @@ pub fn run_export(a: &ExportArgs) -> Result<(), String> {
     let model = srex(&SrexParams { subject, ..SrexParams::default() });
     let xml = model.to_urdf_string("srex");
     match &a.out {
-        Some(p) => std::fs::write(p, xml).map_err(|e| format!("cannot write {}: {e}", p.display())),
-        None => {
-            println!("{xml}");
-            Ok(())
-        }
+        Some(p) => srex_report::atomic::write_atomic(p, |f| std::io::Write::write_all(f, xml.as_bytes())).map_err(|e| e.to_string()),
+        None => crate::print_stdout(&format!("{xml}\n")),
     }
 }

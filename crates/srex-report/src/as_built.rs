@@ -23,7 +23,7 @@
 
 use srex_model::Subject;
 use srex_sim::{
-    ConfigError, ControllerSetup, ControllerSpec, Metrics, NominalSpec, PlantKind, Profile, RunConfig, RunResult, TruthConfig, run_many,
+    ConfigError, ControllerSetup, ControllerSpec, Metrics, NominalSpec, PlantKind, Profile, RunConfig, RunResult, TruthConfig, run_many_with,
 };
 use mstfl_core::{MstflGains, PdGains, PidGains, StsmcGains, TdeVelocity};
 use nalgebra::SVector;
@@ -232,6 +232,10 @@ pub struct SrexOptions {
     pub subjects: Vec<(String, Subject)>,
     /// Speeds of the main table.
     pub speeds: Vec<usize>,
+    /// When set (e.g. by a signal handler), running runs stop after their current sample and
+    /// no new run starts ([`srex_sim::run_many_with`]); the results are then incomplete and
+    /// the caller should discard them. Default none.
+    pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 impl Default for SrexOptions {
@@ -244,6 +248,7 @@ impl Default for SrexOptions {
             threads: std::thread::available_parallelism().map_or(2, |n| n.get()),
             subjects: vec![("A".into(), Subject::A), ("B".into(), Subject::B)],
             speeds: SPEEDS.to_vec(),
+            cancel: None,
         }
     }
 }
@@ -263,7 +268,7 @@ pub fn tune(opts: &SrexOptions, recommended: ControllerSetup, progress: &(dyn Fn
     let task = crate::reproduce::task_at_speed(1)?;
     let jobs: Vec<RunConfig> = grid.iter().map(|(_, s)| base(Subject::A, s, opts.sweep_plant, opts)).collect();
     let mut out = Vec::with_capacity(grid.len());
-    for ((family, setup), r) in grid.iter().zip(run_many(&jobs, &task, opts.threads, &|i, _| progress(grid[i].0))) {
+    for ((family, setup), r) in grid.iter().zip(run_many_with(&jobs, &task, opts.threads, &|i, _| progress(grid[i].0), opts.cancel.as_deref())) {
         let r = r?;
         let f = rms_torque_per_joint(&r);
         let (stable, admissible) = (r.stable(), admissible(&r, &f));
@@ -387,7 +392,7 @@ pub fn reproduce_srex(opts: &SrexOptions, recommended: ControllerSetup, progress
                 labels.push((name.clone(), label.clone(), *setup));
             }
         }
-        for ((name, label, setup), r) in labels.iter().zip(run_many(&jobs, task, opts.threads, &|i, _| progress(jobs[i].controller.name()))) {
+        for ((name, label, setup), r) in labels.iter().zip(run_many_with(&jobs, task, opts.threads, &|i, _| progress(jobs[i].controller.name()), opts.cancel.as_deref())) {
             let r = r?;
             let f = rms_torque_per_joint(&r);
             rows.push(SrexRow {
@@ -433,7 +438,7 @@ pub fn controller_change(opts: &SrexOptions, progress: &(dyn Fn(&str) + Sync)) -
         }
     }
     let mut out = Vec::new();
-    for ((name, profile, label, setup), r) in meta.into_iter().zip(run_many(&jobs, &task, opts.threads, &|i, _| progress(jobs[i].controller.name()))) {
+    for ((name, profile, label, setup), r) in meta.into_iter().zip(run_many_with(&jobs, &task, opts.threads, &|i, _| progress(jobs[i].controller.name()), opts.cancel.as_deref())) {
         let r = r?;
         out.push(SrexRow {
             subject: name,
@@ -452,8 +457,8 @@ pub fn controller_change(opts: &SrexOptions, progress: &(dyn Fn(&str) + Sync)) -
 }
 
 /// The `srex` reproduction's `metrics.json`: the main table, the controller change on both
-/// profiles and the robustness study (pretty JSON; `docs/srex-metrics.json` is the
-/// committed one).
+/// profiles and the robustness study (pretty JSON with the crate's non-finite convention,
+/// [`crate::json`]; `docs/srex-metrics.json` is the committed one).
 pub fn metrics_json(rep: &SrexReproduction) -> Result<String, serde_json::Error> {
     #[derive(Serialize)]
     struct SrexMetrics<'a> {
@@ -461,7 +466,7 @@ pub fn metrics_json(rep: &SrexReproduction) -> Result<String, serde_json::Error>
         controller_change: &'a [SrexRow],
         robustness: &'a [RobustPoint],
     }
-    serde_json::to_string_pretty(&SrexMetrics { table: &rep.rows, controller_change: &rep.change, robustness: &rep.robust })
+    crate::json::to_string_pretty(&SrexMetrics { table: &rep.rows, controller_change: &rep.change, robustness: &rep.robust })
 }
 
 /// The paper's experimental MSTFLTDC error per subject (Table 2), rad.
@@ -573,23 +578,36 @@ pub const RECOMMENDED_FAMILY: &str = "MSTFLTDC recommended";
 
 /// Logs (MCAP, CSV) and figures of the kept runs (subject A, 1×) into `<out>/<stem>.*` and
 /// `<out>/figures/`, and the sweep's error–chattering plane with MSTFLTDC's recommended point
-/// marked (`<out>/figures/srex_pareto.png`).
-pub fn write_srex_files(rep: &SrexReproduction, out: &std::path::Path) -> Result<(), crate::reproduce::WriteError> {
-    use crate::plots::{DESIRED, Marker, PALETTE, ScatterGroup, ScatterPoint, robustness_figure_marked, run_figures, scatter_groups};
-    use crate::{McapOptions, write_csv_file, write_mcap_file};
-    let werr = |p: &std::path::Path, m: String| crate::reproduce::WriteError { path: p.to_path_buf(), message: m };
+/// marked (`<out>/figures/srex_pareto.png`). `out` is [`RunDir::root`](crate::run_dir::RunDir::root)
+/// or a directory under it; every file is written atomically and recorded in `dir`'s
+/// manifest. When `dir` is cancelled, stops before the next file.
+pub fn write_srex_files(rep: &SrexReproduction, dir: &mut crate::run_dir::RunDir, out: &std::path::Path) -> Result<(), crate::reproduce::WriteError> {
+    use crate::plots::{DESIRED, Marker, PALETTE, ScatterGroup, ScatterPoint, robustness_figure_marked, run_figure_jobs, scatter_groups};
+    use crate::{McapOptions, write_csv, write_mcap};
     let fig = out.join("figures");
-    std::fs::create_dir_all(&fig).map_err(|e| werr(&fig, e.to_string()))?;
+    dir.create_dir(&fig)?;
     for (i, run) in &rep.runs {
         let r = &rep.rows[*i];
         let slug: String = r.label.to_lowercase().chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
         let slug = slug.split('_').filter(|s| !s.is_empty()).collect::<Vec<_>>().join("_");
         let stem = format!("srex_{}_{}x_{slug}", r.subject, r.speed);
-        let mcap = out.join(format!("{stem}.mcap"));
-        write_mcap_file(&run.recording, &mcap, &McapOptions::default()).map_err(|e| werr(&mcap, e.to_string()))?;
-        let csv = out.join(format!("{stem}.csv"));
-        write_csv_file(&run.recording, &csv).map_err(|e| werr(&csv, e.to_string()))?;
-        run_figures(&run.recording, &fig, &stem, &format!("{}, subject {}, srex profile", r.label, r.subject)).map_err(|e| werr(&fig, e.0))?;
+        if dir.cancelled() {
+            return Ok(());
+        }
+        dir.write(&out.join(format!("{stem}.mcap")), |f| write_mcap(&run.recording, f, &McapOptions::default()))?;
+        if dir.cancelled() {
+            return Ok(());
+        }
+        dir.write(&out.join(format!("{stem}.csv")), |f| write_csv(&run.recording, f))?;
+        for (path, render) in run_figure_jobs(&run.recording, &fig, &stem, &format!("{}, subject {}, srex profile", r.label, r.subject)) {
+            if dir.cancelled() {
+                return Ok(());
+            }
+            dir.render(&path, render)?;
+        }
+    }
+    if dir.cancelled() {
+        return Ok(());
     }
     let mut groups = Vec::new();
     for (k, fam) in FAMILIES.iter().enumerate() {
@@ -609,8 +627,9 @@ pub fn write_srex_files(rep: &SrexReproduction, out: &std::path::Path) -> Result
             marker: Marker::Star,
         });
     }
-    let path = fig.join("srex_pareto.png");
-    scatter_groups(&path, "srex profile: tuning sweep, stable points (subject A, 1×)", "joint RMS error (rad)", "chattering: max_i HP-RMS(τ_i) / τ_max,i", &groups, false, true).map_err(|e| werr(&path, e.0))?;
+    dir.render(&fig.join("srex_pareto.png"), |p| {
+        scatter_groups(p, "srex profile: tuning sweep, stable points (subject A, 1×)", "joint RMS error (rad)", "chattering: max_i HP-RMS(τ_i) / τ_max,i", &groups, false, true)
+    })?;
     for (study, xl, logx) in [("delay", "actuation delay (control periods)", false), ("encoder", "encoder counts per joint revolution", true)] {
         let mut xs: Vec<f64> = rep.robust.iter().filter(|p| p.study == study).map(|p| p.x).collect();
         xs.sort_by(f64::total_cmp);
@@ -637,10 +656,13 @@ pub fn write_srex_files(rep: &SrexReproduction, out: &std::path::Path) -> Result
                     ((l.as_str(), v), u)
                 })
                 .unzip();
-            let path = fig.join(format!("srex_robustness_{study}_{metric}.png"));
             let what = if metric == "error" { "RMS error" } else { "per-joint chattering" };
             let against = if study == "delay" { "actuation delay" } else { "encoder resolution" };
-            robustness_figure_marked(&path, &format!("srex profile: {what} against {against} (subject A, 1×)"), xl, yl, &xs, &series, &unstable, logx, true).map_err(|e| werr(&path, e.0))?;
+            if dir.cancelled() {
+                return Ok(());
+            }
+            let title = format!("srex profile: {what} against {against} (subject A, 1×)");
+            dir.render(&fig.join(format!("srex_robustness_{study}_{metric}.png")), |p| robustness_figure_marked(p, &title, xl, yl, &xs, &series, &unstable, logx, true))?;
         }
     }
     Ok(())
@@ -707,7 +729,7 @@ pub fn robustness(
         }
     }
     let mut out = Vec::new();
-    for ((study, x, label), r) in meta.into_iter().zip(run_many(&jobs, &task, opts.threads, &|i, _| progress(jobs[i].controller.name()))) {
+    for ((study, x, label), r) in meta.into_iter().zip(run_many_with(&jobs, &task, opts.threads, &|i, _| progress(jobs[i].controller.name()), opts.cancel.as_deref())) {
         let r = r?;
         out.push(RobustPoint { study: study.into(), x, label, rms_torque_per_joint_nm: rms_torque_per_joint(&r), stable: r.stable(), metrics: r.metrics.clone() });
     }

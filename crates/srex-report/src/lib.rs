@@ -5,7 +5,10 @@
 //!
 //! | piece | items |
 //! |---|---|
-//! | logs | [`write_mcap`], [`write_mcap_file`], [`read_mcap`], [`write_csv`], [`write_csv_file`], [`TOPICS`] |
+//! | logs | [`write_mcap`], [`write_mcap_file`], [`McapLog`] (streaming, flushed every [`FLUSH_INTERVAL_S`]), [`read_mcap`], [`read_mcap_prefix`] (a cut file), [`write_csv`], [`write_csv_file`], [`TOPICS`] |
+//! | files that are never half-written | [`atomic`]: temporary, `fsync`, rename; errors name the file |
+//! | run directories | [`run_dir`]: [`run_dir::RunDir`], the manifest written last, refusing or replacing a used directory |
+//! | JSON that keeps NaN and ±∞ | [`json`]: `"NaN"`, `"Infinity"`, `"-Infinity"` in every JSON written |
 //! | figures | [`plots`]: [`plots::run_figures`] with the names [`RUN_FIGURES`] (shared with Python's `mstfl.plot`), [`plots::scatter_plot`], [`plots::time_plot`] |
 //! | the SREx as built | [`as_built`]: the `srex` profile's tuning sweep, main table (both subjects, three speeds) and report |
 //! | reproduction | [`reproduce`]: the paper's Table 2 with the STSMC sweep and the TDE noise study, its Markdown table and files (used by `mstfl reproduce` and Python's `mstfl.reproduce`) |
@@ -15,9 +18,12 @@
 #![deny(missing_docs)]
 
 pub mod as_built;
+pub mod atomic;
+pub mod json;
 mod log;
 pub mod plots;
 pub mod reproduce;
+pub mod run_dir;
 
-pub use log::{LogError, LoggedMessage, McapOptions, TOPICS, read_mcap, write_csv, write_csv_file, write_mcap, write_mcap_file};
+pub use log::{CHUNK_SIZE_BYTES, FLUSH_INTERVAL_S, LogError, LoggedMessage, McapLog, McapOptions, TOPICS, read_mcap, read_mcap_prefix, write_csv, write_csv_file, write_mcap, write_mcap_file};
 pub use plots::RUN_FIGURES;

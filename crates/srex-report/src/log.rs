@@ -1,4 +1,4 @@
-//! MCAP logging and CSV export of a [`Recording`].
+//! MCAP logging and CSV export of a [`Recording`], or of a run as it runs ([`McapLog`]).
 //!
 //! # MCAP layout (Foxglove-compatible)
 //!
@@ -8,7 +8,7 @@
 //!
 //! | topic | schema | fields |
 //! |---|---|---|
-//! | `/metadata` | `srex_sim.RunMetadata` | one message at the first sample: [`srex_sim::RunMetadata`] plus `joints`, `term_names`, `samples` |
+//! | `/metadata` | `srex_sim.RunMetadata` | one message at `t = 0`: [`srex_sim::RunMetadata`] plus `joints`, `term_names`, `samples` (the samples the run records; a stopped run has fewer) |
 //! | `/joint_state` | `srex_sim.JointState` | `t` s; `q`, `qd` (true, rad, rad/s); `q_meas`, `qd_meas` (measured) |
 //! | `/reference` | `srex_sim.Reference` | `t`; `q_d`, `qd_d`, `qdd_d` (rad, rad/s, rad/s²) |
 //! | `/torque` | `srex_sim.Torque` | `t`; `tau` (commanded, N·m), `tau_ex` (disturbance, N·m) |
@@ -17,33 +17,78 @@
 //!
 //! Field names are the simulator's signal names ([`srex_sim::JOINT_SIGNALS`],
 //! [`srex_sim::CARTESIAN_SIGNALS`]), the same as the CSV columns and the Python attributes.
+//!
+//! # NaN and ±∞
+//!
+//! A diverging run has non-finite signals, and a log must show them. Numbers follow the
+//! crate's JSON convention ([`crate::json`]): NaN, +∞ and −∞ are the strings `"NaN"`,
+//! `"Infinity"` and `"-Infinity"`, and every number's schema is `oneOf: [number, enum ["NaN",
+//! "Infinity", "-Infinity"]]`. JSON was kept over a binary encoding (ROS 2 `.msg` + CDR, which
+//! keeps IEEE floats as they are): the topics, field names and schemas stay as they were,
+//! Foxglove and every JSON tool read the messages without a schema compiler, and Python reads
+//! a value with `float(x)` (numbers and the three strings alike) with the plain `mcap`
+//! package, no `mcap-ros2-support`. The cost is that a tool reading plain JSON sees a string
+//! where a number was non-finite, which is the point: the old encoding wrote `null`, which a
+//! reader cannot tell from a missing value. The CSV writes Rust's `NaN`, `inf`, `-inf`, which
+//! Python's `float`, numpy and pandas parse.
+//!
+//! # Chunks and what a crash loses
+//!
+//! Messages go into zstd-compressed chunks (the only records that hold messages), built in
+//! memory and written whole. A chunk is closed and written to the file (to the operating
+//! system: `write(2)`) after the metadata, then after the first logged sample at or past
+//! each multiple of [`McapOptions::flush_interval_s`] of simulated time (default
+//! [`FLUSH_INTERVAL_S`] = 0.25 s), and whenever it reaches [`CHUNK_SIZE_BYTES`] (1 MiB)
+//! uncompressed. A process killed at any instant (`SIGKILL`, a crash) therefore leaves a file
+//! whose complete chunks hold every message up to the last flush; what is lost is the open
+//! chunk: at most one flush interval of samples (0.25 s, 200 samples of 5 messages at the
+//! paper's 1.25 ms period; fewer when the 1 MiB limit closes chunks first, e.g. at
+//! `sample_period_s` below about 0.5 ms). A file cut inside a chunk (a kill during the chunk's
+//! write) loses that chunk instead; the earlier ones are intact. Read such a file with a
+//! streaming reader (Rust [`read_mcap_prefix`]; Python
+//! `mcap.reader.NonSeekingReader(f).iter_messages()`, stopping at the first error) — it has
+//! no summary section, so indexed readers (`make_reader` on a seekable file, `mcap info`)
+//! reject it. The flushes reach the operating system, not the disk: after a power cut the
+//! operating system's write-back delay (Linux: up to about 30 s by default) applies; the
+//! file is `fsync`ed when it is closed ([`crate::atomic`]).
 
-use srex_sim::Recording;
+use crate::atomic::{FileError, write_atomic};
+use crate::json::{self, number_schema};
 use mcap::records::MessageHeader;
-use mcap::{Compression, WriteOptions};
+use mstfl_core::{Measurement, Reference};
+use mcap::write::NoSeek;
+use mcap::{Compression, McapError, WriteOptions};
 use serde::Serialize;
 use serde_json::{Value, json};
+use srex_sim::{Recording, RunMetadata, Sample};
 use std::collections::BTreeMap;
 use std::fmt;
-use std::io::{Seek, Write};
+use std::io::Write;
 
 /// Error of a logging or export call.
 #[derive(Debug)]
 pub enum LogError {
-    /// File or stream error.
+    /// Stream error.
     Io(std::io::Error),
     /// MCAP encoding or decoding error.
-    Mcap(mcap::McapError),
+    Mcap(McapError),
     /// JSON encoding or decoding error.
     Json(serde_json::Error),
+    /// A file could not be written (names the file and the operation).
+    File(FileError),
+    /// An invalid option (names it).
+    Option(String),
 }
 
 impl fmt::Display for LogError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            LogError::Io(e) => write!(f, "I/O error: {e}"),
+            LogError::Io(e) | LogError::Mcap(McapError::Io(e)) => write!(f, "{e}"),
             LogError::Mcap(e) => write!(f, "MCAP error: {e}"),
+            LogError::Json(e) if e.is_io() => write!(f, "{e}"),
             LogError::Json(e) => write!(f, "JSON error: {e}"),
+            LogError::File(e) => write!(f, "{e}"),
+            LogError::Option(m) => write!(f, "invalid option: {m}"),
         }
     }
 }
@@ -53,8 +98,8 @@ impl From<std::io::Error> for LogError {
         LogError::Io(e)
     }
 }
-impl From<mcap::McapError> for LogError {
-    fn from(e: mcap::McapError) -> Self {
+impl From<McapError> for LogError {
+    fn from(e: McapError) -> Self {
         LogError::Mcap(e)
     }
 }
@@ -63,19 +108,34 @@ impl From<serde_json::Error> for LogError {
         LogError::Json(e)
     }
 }
+impl From<FileError> for LogError {
+    fn from(e: FileError) -> Self {
+        LogError::File(e)
+    }
+}
 
-/// Options of [`write_mcap`].
+/// Default [`McapOptions::flush_interval_s`]: 0.25 s of simulated time.
+pub const FLUSH_INTERVAL_S: f64 = 0.25;
+/// Uncompressed size at which a chunk is closed whatever the interval, bytes (1 MiB, the
+/// `mcap` crate's default).
+pub const CHUNK_SIZE_BYTES: u64 = 1 << 20;
+
+/// Options of [`write_mcap`] and [`McapLog`].
 #[derive(Clone, Copy, Debug)]
 pub struct McapOptions {
     /// Chunk compression. Default zstd.
     pub compression: Option<Compression>,
     /// Write every `decimate`-th sample (`1` = all, the default; `0` is treated as `1`).
     pub decimate: usize,
+    /// Close the chunk and write it to the file every this much simulated time, s (default
+    /// [`FLUSH_INTERVAL_S`]; must be `> 0`; `+∞` closes chunks at [`CHUNK_SIZE_BYTES`] only).
+    /// The worst-case loss of a killed run (module docs).
+    pub flush_interval_s: f64,
 }
 
 impl Default for McapOptions {
     fn default() -> Self {
-        Self { compression: Some(Compression::Zstd), decimate: 1 }
+        Self { compression: Some(Compression::Zstd), decimate: 1, flush_interval_s: FLUSH_INTERVAL_S }
     }
 }
 
@@ -83,17 +143,18 @@ impl Default for McapOptions {
 pub const TOPICS: [&str; 6] = ["/metadata", "/joint_state", "/reference", "/torque", "/controller_terms", "/cartesian"];
 
 fn arr(n: usize, desc: &str) -> Value {
-    json!({"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n, "description": desc})
+    json!({"type": "array", "items": number_schema("NaN, Infinity and -Infinity as strings"), "minItems": n, "maxItems": n, "description": desc})
 }
 
 fn xyz(desc: &str) -> Value {
     json!({"type": "object", "description": desc, "properties": {
-        "x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}}, "required": ["x", "y", "z"]})
+        "x": number_schema("m"), "y": number_schema("m"), "z": number_schema("m")}, "required": ["x", "y", "z"]})
 }
 
 fn schema(title: &str, props: Value) -> Value {
     let required: Vec<String> = props.as_object().map(|m| m.keys().cloned().collect()).unwrap_or_default();
     json!({"$schema": "https://json-schema.org/draft/2020-12/schema", "title": title, "type": "object",
+           "description": "Numbers: NaN, +inf and -inf are the strings \"NaN\", \"Infinity\", \"-Infinity\".",
            "properties": props, "required": required})
 }
 
@@ -146,95 +207,191 @@ struct TermsMsg<'a> {
     terms: BTreeMap<&'a str, &'a [f64]>,
 }
 
-/// Write `rec` as MCAP to `w` (see the module docs for topics and schemas). Returns the number
-/// of messages written.
-pub fn write_mcap<const N: usize, W: Write + Seek>(rec: &Recording<N>, w: W, opts: &McapOptions) -> Result<u64, LogError> {
-    let mut mw = WriteOptions::new().compression(opts.compression).profile("").library(concat!("srex-report ", env!("CARGO_PKG_VERSION"))).create(w)?;
-    let names: Vec<&str> = rec.term_names().iter().map(|s| s.as_str()).collect();
-    let joint = |d: &str| arr(N, d);
-    let term_props: serde_json::Map<String, Value> = names.iter().map(|n| (n.to_string(), joint(n))).collect();
-    let schemas = [
-        ("srex_sim.RunMetadata", json!({"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "srex_sim.RunMetadata",
-            "type": "object", "properties": {
-                "controller": {"type": "string"}, "gains": {}, "subject": {"type": "string"}, "plant": {"type": "string"},
-                "task": {"type": "string"}, "seed": {"type": "integer"}, "sample_period_s": {"type": "number"},
-                "extra": {"type": "object"}, "joints": {"type": "integer"},
-                "term_names": {"type": "array", "items": {"type": "string"}}, "samples": {"type": "integer"}}})),
-        ("srex_sim.JointState", schema("srex_sim.JointState", json!({"t": {"type": "number", "description": "s"},
-            "q": joint("true q, rad"), "qd": joint("true qd, rad/s"),
-            "q_meas": joint("measured q, rad"), "qd_meas": joint("measured qd, rad/s")}))),
-        ("srex_sim.Reference", schema("srex_sim.Reference", json!({"t": {"type": "number", "description": "s"},
-            "q_d": joint("desired q, rad"), "qd_d": joint("desired qd, rad/s"), "qdd_d": joint("desired qdd, rad/s^2")}))),
-        ("srex_sim.Torque", schema("srex_sim.Torque", json!({"t": {"type": "number", "description": "s"},
-            "tau": joint("commanded torque, N m"), "tau_ex": joint("external disturbance, N m")}))),
-        ("srex_sim.ControllerTerms", schema("srex_sim.ControllerTerms", json!({"t": {"type": "number", "description": "s"},
-            "terms": {"type": "object", "properties": Value::Object(term_props), "required": names}}))),
-        ("srex_sim.Cartesian", schema("srex_sim.Cartesian", json!({"t": {"type": "number", "description": "s"},
-            "x_d": xyz("desired tool position, m"), "x": xyz("actual tool position, m"), "cartesian_error": xyz("x - x_d, m")}))),
-    ];
-    let mut ch = [0u16; 6];
-    for (j, (name, s)) in schemas.iter().enumerate() {
-        let sid = mw.add_schema(name, "jsonschema", &serde_json::to_vec(s)?)?;
-        ch[j] = mw.add_channel(sid, TOPICS[j], "json", &BTreeMap::new())?;
-    }
-    let mut seq = [0u32; 6];
-    let mut buf = Vec::with_capacity(1024);
-    let mut count = 0u64;
-    let mut put = |mw: &mut mcap::Writer<W>, j: usize, t: f64, buf: &[u8]| -> Result<(), LogError> {
-        let hdr = MessageHeader { channel_id: ch[j], sequence: seq[j], log_time: ns(t), publish_time: ns(t) };
-        seq[j] += 1;
-        count += 1;
-        mw.write_to_known_channel(&hdr, buf)?;
-        Ok(())
-    };
-    let t0 = rec.t.first().copied().unwrap_or(0.0);
-    let mut meta = serde_json::to_value(&rec.metadata)?;
-    if let Value::Object(m) = &mut meta {
-        m.insert("joints".into(), json!(N));
-        m.insert("term_names".into(), json!(names));
-        m.insert("samples".into(), json!(rec.len()));
-    }
-    put(&mut mw, 0, t0, &serde_json::to_vec(&meta)?)?;
-    let step = opts.decimate.max(1);
-    for k in (0..rec.len()).step_by(step) {
-        let t = rec.t[k];
-        buf.clear();
-        serde_json::to_writer(&mut buf, &JointStateMsg {
-            t,
-            q: rec.q[k].as_slice(),
-            qd: rec.qd[k].as_slice(),
-            q_meas: rec.q_meas[k].as_slice(),
-            qd_meas: rec.qd_meas[k].as_slice(),
-        })?;
-        put(&mut mw, 1, t, &buf)?;
-        buf.clear();
-        serde_json::to_writer(&mut buf, &ReferenceMsg {
-            t,
-            q_d: rec.q_d[k].as_slice(),
-            qd_d: rec.qd_d[k].as_slice(),
-            qdd_d: rec.qdd_d[k].as_slice(),
-        })?;
-        put(&mut mw, 2, t, &buf)?;
-        buf.clear();
-        serde_json::to_writer(&mut buf, &TorqueMsg { t, tau: rec.tau[k].as_slice(), tau_ex: rec.tau_ex[k].as_slice() })?;
-        put(&mut mw, 3, t, &buf)?;
-        buf.clear();
-        let terms = names.iter().zip(rec.terms_at(k)).map(|(n, v)| (*n, v.as_slice())).collect();
-        serde_json::to_writer(&mut buf, &TermsMsg { t, terms })?;
-        put(&mut mw, 4, t, &buf)?;
-        buf.clear();
-        let (xd, x) = (&rec.x_d[k], &rec.x[k]);
-        serde_json::to_writer(&mut buf, &CartesianMsg { t, x_d: xd.into(), x: x.into(), cartesian_error: (&(x - xd)).into() })?;
-        put(&mut mw, 5, t, &buf)?;
-    }
-    mw.finish()?;
-    Ok(count)
+/// An MCAP log written sample by sample while a run runs (e.g. from the observer of
+/// [`srex_sim::run_with`]), with chunks flushed at [`McapOptions::flush_interval_s`] (module
+/// docs). [`McapLog::finish`] writes the summary section and hands the writer back.
+pub struct McapLog<W: Write, const N: usize> {
+    mw: mcap::Writer<NoSeek<W>>,
+    ch: [u16; 6],
+    seq: [u32; 6],
+    names: Vec<String>,
+    buf: Vec<u8>,
+    count: u64,
+    seen: usize,
+    decimate: usize,
+    interval: f64,
+    next_flush_t: f64,
+    chunks: u64,
 }
 
-/// Write `rec` as MCAP to the file `path` (created or truncated).
+impl<W: Write, const N: usize> McapLog<W, N> {
+    /// Starts a log on `w`: header, schemas, channels and the `/metadata` message
+    /// (`metadata` plus `joints = N`, `term_names`, `samples`), flushed at once so that even a
+    /// run killed before its first interval leaves them readable.
+    pub fn new(w: W, metadata: &RunMetadata, term_names: &[String], samples: usize, opts: &McapOptions) -> Result<Self, LogError> {
+        if !(opts.flush_interval_s > 0.0) {
+            return Err(LogError::Option(format!("flush_interval_s must be > 0 (got {})", opts.flush_interval_s)));
+        }
+        let mut mw = WriteOptions::new()
+            .compression(opts.compression)
+            .chunk_size(Some(CHUNK_SIZE_BYTES))
+            .disable_seeking(true)
+            .profile("")
+            .library(concat!("srex-report ", env!("CARGO_PKG_VERSION")))
+            .create(NoSeek::new(w))?;
+        let names: Vec<&str> = term_names.iter().map(|s| s.as_str()).collect();
+        let joint = |d: &str| arr(N, d);
+        let term_props: serde_json::Map<String, Value> = names.iter().map(|n| (n.to_string(), joint(n))).collect();
+        let t_prop = || number_schema("s");
+        let schemas = [
+            ("srex_sim.RunMetadata", json!({"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "srex_sim.RunMetadata",
+                "type": "object", "properties": {
+                    "controller": {"type": "string"}, "gains": {}, "subject": {"type": "string"}, "plant": {"type": "string"},
+                    "task": {"type": "string"}, "seed": {"type": "integer"}, "sample_period_s": number_schema("s"),
+                    "extra": {"type": "object"}, "joints": {"type": "integer"},
+                    "term_names": {"type": "array", "items": {"type": "string"}}, "samples": {"type": "integer"}}})),
+            ("srex_sim.JointState", schema("srex_sim.JointState", json!({"t": t_prop(),
+                "q": joint("true q, rad"), "qd": joint("true qd, rad/s"),
+                "q_meas": joint("measured q, rad"), "qd_meas": joint("measured qd, rad/s")}))),
+            ("srex_sim.Reference", schema("srex_sim.Reference", json!({"t": t_prop(),
+                "q_d": joint("desired q, rad"), "qd_d": joint("desired qd, rad/s"), "qdd_d": joint("desired qdd, rad/s^2")}))),
+            ("srex_sim.Torque", schema("srex_sim.Torque", json!({"t": t_prop(),
+                "tau": joint("commanded torque, N m"), "tau_ex": joint("external disturbance, N m")}))),
+            ("srex_sim.ControllerTerms", schema("srex_sim.ControllerTerms", json!({"t": t_prop(),
+                "terms": {"type": "object", "properties": Value::Object(term_props), "required": names}}))),
+            ("srex_sim.Cartesian", schema("srex_sim.Cartesian", json!({"t": t_prop(),
+                "x_d": xyz("desired tool position, m"), "x": xyz("actual tool position, m"), "cartesian_error": xyz("x - x_d, m")}))),
+        ];
+        let mut ch = [0u16; 6];
+        for (j, (name, s)) in schemas.iter().enumerate() {
+            let sid = mw.add_schema(name, "jsonschema", &serde_json::to_vec(s)?)?;
+            ch[j] = mw.add_channel(sid, TOPICS[j], "json", &BTreeMap::new())?;
+        }
+        let mut log = Self {
+            mw,
+            ch,
+            seq: [0; 6],
+            names: term_names.to_vec(),
+            buf: Vec::with_capacity(2048),
+            count: 0,
+            seen: 0,
+            decimate: opts.decimate.max(1),
+            interval: opts.flush_interval_s,
+            next_flush_t: opts.flush_interval_s,
+            chunks: 0,
+        };
+        let mut meta = json::to_value(metadata)?;
+        if let Value::Object(m) = &mut meta {
+            m.insert("joints".into(), json!(N));
+            m.insert("term_names".into(), json!(term_names));
+            m.insert("samples".into(), json!(samples));
+        }
+        let bytes = serde_json::to_vec(&json::NonFinite(&meta))?;
+        log.put(0, 0.0, &bytes)?;
+        log.flush()?;
+        Ok(log)
+    }
+
+    fn put(&mut self, j: usize, t: f64, data: &[u8]) -> Result<(), LogError> {
+        let hdr = MessageHeader { channel_id: self.ch[j], sequence: self.seq[j], log_time: ns(t), publish_time: ns(t) };
+        self.seq[j] = self.seq[j].wrapping_add(1);
+        self.count += 1;
+        self.mw.write_to_known_channel(&hdr, data)?;
+        Ok(())
+    }
+
+    fn put_msg(&mut self, j: usize, t: f64, msg: &impl Serialize) -> Result<(), LogError> {
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        let r = json::to_writer(&mut buf, msg).map_err(LogError::from).and_then(|_| self.put(j, t, &buf));
+        self.buf = buf;
+        r
+    }
+
+    /// Closes the open chunk and writes it and everything before it to `W` (then flushes `W`).
+    pub fn flush(&mut self) -> Result<(), LogError> {
+        self.mw.flush()?;
+        self.chunks += 1;
+        Ok(())
+    }
+
+    /// Logs one sample (its five messages; every `decimate`-th sample only) and flushes when
+    /// the sample is at or past the next multiple of the flush interval.
+    pub fn push(&mut self, s: &Sample<'_, N>) -> Result<(), LogError> {
+        let k = self.seen;
+        self.seen += 1;
+        if k % self.decimate != 0 {
+            return Ok(());
+        }
+        let t = s.t;
+        self.put_msg(1, t, &JointStateMsg { t, q: s.q.as_slice(), qd: s.qd.as_slice(), q_meas: s.meas.q.as_slice(), qd_meas: s.meas.qd.as_slice() })?;
+        self.put_msg(2, t, &ReferenceMsg { t, q_d: s.reference.q.as_slice(), qd_d: s.reference.qd.as_slice(), qdd_d: s.reference.qdd.as_slice() })?;
+        self.put_msg(3, t, &TorqueMsg { t, tau: s.tau.as_slice(), tau_ex: s.tau_ex.as_slice() })?;
+        let zero = nalgebra::SVector::<f64, N>::zeros();
+        let names = std::mem::take(&mut self.names);
+        let terms: BTreeMap<&str, &[f64]> = names.iter().enumerate().map(|(j, n)| (n.as_str(), s.terms.get(j).unwrap_or(&zero).as_slice())).collect();
+        let r = self.put_msg(4, t, &TermsMsg { t, terms });
+        self.names = names;
+        r?;
+        self.put_msg(5, t, &CartesianMsg { t, x_d: (&s.x_d).into(), x: (&s.x).into(), cartesian_error: (&(s.x - s.x_d)).into() })?;
+        if t >= self.next_flush_t {
+            self.flush()?;
+            self.next_flush_t = ((t / self.interval).floor() + 1.0) * self.interval;
+        }
+        Ok(())
+    }
+
+    /// Messages written so far.
+    pub fn messages(&self) -> u64 {
+        self.count
+    }
+
+    /// Chunks flushed so far by the interval (and the one after the metadata).
+    pub fn flushes(&self) -> u64 {
+        self.chunks
+    }
+
+    /// Writes the last chunk and the summary section (indexes, statistics), flushes, and
+    /// returns the number of messages and the writer.
+    pub fn finish(mut self) -> Result<(u64, W), LogError> {
+        self.mw.finish()?;
+        let count = self.count;
+        let mut w = self.mw.into_inner().into_inner();
+        w.flush()?;
+        Ok((count, w))
+    }
+}
+
+/// Sample `k` of `rec` as the runner produced it.
+fn sample_of<const N: usize>(rec: &Recording<N>, k: usize) -> Sample<'_, N> {
+    Sample {
+        t: rec.t[k],
+        q: rec.q[k],
+        qd: rec.qd[k],
+        meas: Measurement { q: rec.q_meas[k], qd: rec.qd_meas[k] },
+        reference: Reference { q: rec.q_d[k], qd: rec.qd_d[k], qdd: rec.qdd_d[k] },
+        tau: rec.tau[k],
+        tau_ex: rec.tau_ex[k],
+        x_d: rec.x_d[k],
+        x: rec.x[k],
+        terms: rec.terms_at(k),
+    }
+}
+
+/// Write `rec` as MCAP to `w` (see the module docs for topics, schemas and chunks). Returns
+/// the number of messages written.
+pub fn write_mcap<const N: usize, W: Write>(rec: &Recording<N>, w: W, opts: &McapOptions) -> Result<u64, LogError> {
+    let mut log = McapLog::<W, N>::new(w, &rec.metadata, rec.term_names(), rec.len(), opts)?;
+    for k in 0..rec.len() {
+        log.push(&sample_of(rec, k))?;
+    }
+    Ok(log.finish()?.0)
+}
+
+/// Write `rec` as MCAP to the file `path` atomically ([`crate::atomic`]: a hidden temporary,
+/// `fsync`, rename; the error names the file).
 pub fn write_mcap_file<const N: usize>(rec: &Recording<N>, path: &std::path::Path, opts: &McapOptions) -> Result<u64, LogError> {
-    let f = std::io::BufWriter::new(std::fs::File::create(path)?);
-    write_mcap(rec, f, opts)
+    Ok(write_atomic(path, |f| write_mcap(rec, f, opts))?)
 }
 
 /// One decoded MCAP message (for tests and tools).
@@ -246,30 +403,53 @@ pub struct LoggedMessage {
     pub schema: String,
     /// Log time, ns.
     pub log_time_ns: u64,
-    /// Decoded JSON payload.
+    /// Decoded JSON payload (non-finite numbers as the strings of [`crate::json`]).
     pub data: Value,
 }
 
+fn logged(m: mcap::Message<'_>) -> Result<LoggedMessage, LogError> {
+    Ok(LoggedMessage {
+        topic: m.channel.topic.clone(),
+        schema: m.channel.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default(),
+        log_time_ns: m.log_time,
+        data: serde_json::from_slice(&m.data)?,
+    })
+}
+
 /// Read every message of an MCAP file held in `bytes` (any channel with `json` encoding),
-/// in file order.
+/// in file order. Numbers follow [`crate::json`]'s convention: read them with
+/// [`crate::json::number`]. A file that is not a complete MCAP is an error.
 pub fn read_mcap(bytes: &[u8]) -> Result<Vec<LoggedMessage>, LogError> {
     let mut out = Vec::new();
     for m in mcap::MessageStream::new(bytes)? {
-        let m = m?;
-        out.push(LoggedMessage {
-            topic: m.channel.topic.clone(),
-            schema: m.channel.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default(),
-            log_time_ns: m.log_time,
-            data: serde_json::from_slice(&m.data)?,
-        });
+        out.push(logged(m?)?);
     }
     Ok(out)
+}
+
+/// Read the messages of the complete chunks of a possibly cut MCAP file (a log left by a
+/// killed process, module docs), in file order, with the error that ended the read (`None`
+/// for a complete file). A chunk whose CRC does not match ends the read too.
+pub fn read_mcap_prefix(bytes: &[u8]) -> (Vec<LoggedMessage>, Option<LogError>) {
+    let mut out = Vec::new();
+    let stream = match mcap::MessageStream::new(bytes) {
+        Ok(s) => s,
+        Err(e) => return (out, Some(e.into())),
+    };
+    for m in stream {
+        match m.map_err(LogError::from).and_then(logged) {
+            Ok(m) => out.push(m),
+            Err(e) => return (out, Some(e)),
+        }
+    }
+    (out, None)
 }
 
 /// Write `rec` as CSV: one header line, then one line per sample. Columns: `t`, then for each
 /// joint `i` the groups `q_i, qd_i, q_meas_i, qd_meas_i, q_d_i, qd_d_i, qdd_d_i, tau_i,
 /// tau_ex_i` (group by group), `x_d_{x,y,z}`, `x_{x,y,z}`, then every controller term as
-/// `<name>_i`. Numbers in shortest round-trip form. Units as in [`Recording`].
+/// `<name>_i`. Numbers in shortest round-trip form (non-finite: `NaN`, `inf`, `-inf`). Units
+/// as in [`Recording`].
 pub fn write_csv<const N: usize, W: Write>(rec: &Recording<N>, mut w: W) -> Result<(), LogError> {
     let groups = srex_sim::JOINT_SIGNALS.map(|s| s.0);
     let mut header = vec!["t".to_string()];
@@ -305,13 +485,11 @@ pub fn write_csv<const N: usize, W: Write>(rec: &Recording<N>, mut w: W) -> Resu
         }
         writeln!(w, "{line}")?;
     }
+    w.flush()?;
     Ok(())
 }
 
-/// [`write_csv`] to the file `path`.
+/// [`write_csv`] to the file `path`, atomically ([`crate::atomic`]; the error names the file).
 pub fn write_csv_file<const N: usize>(rec: &Recording<N>, path: &std::path::Path) -> Result<(), LogError> {
-    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-    write_csv(rec, &mut f)?;
-    f.flush()?;
-    Ok(())
+    Ok(write_atomic(path, |f| write_csv(rec, f))?)
 }

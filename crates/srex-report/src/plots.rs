@@ -787,18 +787,36 @@ pub const RUN_FIGURES: [&str; 5] = ["cartesian_path", "cartesian_error", "joint_
 /// [`RUN_FIGURES`]): `reaching_tde`, the reaching factor `Q` and the TDE estimate `ĥ` over time.
 pub const RUN_FIGURES_EXTRA: [&str; 1] = ["reaching_tde"];
 
+/// A figure to render: its path and the function that renders it to a given path.
+pub type FigureJob<'a> = (PathBuf, Box<dyn FnOnce(&Path) -> Result<(), PlotError> + 'a>);
+
+/// The per-run figures of [`run_figures`] as jobs (path, renderer), for a caller that writes
+/// them its own way (e.g. through a run directory's manifest). Paths are
+/// `<dir>/<stem>_<figure>.png`, figure ∈ [`RUN_FIGURES`] then [`RUN_FIGURES_EXTRA`].
+pub fn run_figure_jobs<'a, const N: usize>(rec: &'a Recording<N>, dir: &Path, stem: &str, label: &str) -> Vec<FigureJob<'a>> {
+    let p = |f: &str| dir.join(format!("{stem}_{f}.png"));
+    let l = label.to_string();
+    let (l0, l1, l2, l3, l4, l5) = (l.clone(), l.clone(), l.clone(), l.clone(), l.clone(), l);
+    vec![
+        (p(RUN_FIGURES[0]), Box::new(move |path: &Path| cartesian_path(rec, path, &format!("Cartesian path, {l0}")))),
+        (p(RUN_FIGURES[1]), Box::new(move |path: &Path| cartesian_errors(rec, path, &format!("Cartesian tracking error, {l1}")))),
+        (p(RUN_FIGURES[2]), Box::new(move |path: &Path| joint_tracking(rec, path, &format!("Joint tracking, {l2}")))),
+        (p(RUN_FIGURES[3]), Box::new(move |path: &Path| joint_errors(rec, path, &format!("Joint tracking error, {l3}")))),
+        (p(RUN_FIGURES[4]), Box::new(move |path: &Path| torques(rec, path, &format!("Control input, {l4}")))),
+        (p(RUN_FIGURES_EXTRA[0]), Box::new(move |path: &Path| reaching_and_tde(rec, path, &format!("Reaching factor Q and TDE estimate ĥ, {l5}")))),
+    ]
+}
+
 /// All per-run figures into `dir` (created if missing), named `<stem>_<figure>.png` with
-/// figure ∈ [`RUN_FIGURES`] then [`RUN_FIGURES_EXTRA`].
+/// figure ∈ [`RUN_FIGURES`] then [`RUN_FIGURES_EXTRA`], each written atomically
+/// ([`crate::atomic::render_atomic`]).
 /// `label` (e.g. `"MSTFLTDC, subject A"`) goes into every title. Returns the paths written.
 pub fn run_figures<const N: usize>(rec: &Recording<N>, dir: &Path, stem: &str, label: &str) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(dir).map_err(err)?;
-    let p = |f: &str| dir.join(format!("{stem}_{f}.png"));
-    let out: Vec<PathBuf> = RUN_FIGURES.iter().chain(&RUN_FIGURES_EXTRA).map(|f| p(f)).collect();
-    cartesian_path(rec, &out[0], &format!("Cartesian path, {label}"))?;
-    cartesian_errors(rec, &out[1], &format!("Cartesian tracking error, {label}"))?;
-    joint_tracking(rec, &out[2], &format!("Joint tracking, {label}"))?;
-    joint_errors(rec, &out[3], &format!("Joint tracking error, {label}"))?;
-    torques(rec, &out[4], &format!("Control input, {label}"))?;
-    reaching_and_tde(rec, &out[5], &format!("Reaching factor Q and TDE estimate ĥ, {label}"))?;
+    let mut out = Vec::new();
+    for (path, render) in run_figure_jobs(rec, dir, stem, label) {
+        crate::atomic::render_atomic(&path, render).map_err(err)?;
+        out.push(path);
+    }
     Ok(out)
 }

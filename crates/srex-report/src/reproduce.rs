@@ -13,14 +13,17 @@
 //! The Pareto check: no sweep point has both RMS error and chattering index `≤` MSTFLTDC's
 //! ([`Reproduction::dominated_by`]).
 
-use crate::plots::{DESIRED, MEASURED, Marker, PALETTE, PlotError, ScatterGroup, ScatterPoint, run_figures, scatter_groups, torque_overlay};
-use crate::{LogError, McapOptions, write_csv_file, write_mcap_file};
+use crate::plots::{DESIRED, MEASURED, Marker, PALETTE, ScatterGroup, ScatterPoint, run_figure_jobs, scatter_groups, torque_overlay};
+use crate::run_dir::RunDir;
+use crate::{McapOptions, write_csv, write_mcap};
 use mstfl_core::StsmcGains;
 use serde::Serialize;
 use srex_model::Subject;
-use srex_sim::{ConfigError, ControllerSpec, Metrics, PlantKind, RunConfig, RunResult, TriangleTask, TriangleTaskConfig, TruthConfig, run_many};
+use srex_sim::{ConfigError, ControllerSpec, Metrics, PlantKind, RunConfig, RunResult, TriangleTask, TriangleTaskConfig, TruthConfig, run_many_with};
 use std::fmt::Write as _;
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 /// λ₁ values of the STSMC sweep (every joint).
 pub const STSMC_SWEEP_LAMBDA1: [f64; 6] = [10.0, 20.0, 40.0, 60.0, 100.0, 150.0];
@@ -55,6 +58,10 @@ pub struct ReproduceOptions {
     pub subjects: Vec<(String, Subject)>,
     /// STSMC sweep grid `(λ₁, λ₂)`.
     pub sweep: Vec<(f64, f64)>,
+    /// When set (e.g. by a signal handler), running runs stop after their current sample and
+    /// no new run starts ([`srex_sim::run_many_with`]); the results are then incomplete and
+    /// the caller should discard them. Default none.
+    pub cancel: Option<Arc<AtomicBool>>,
 }
 
 impl Default for ReproduceOptions {
@@ -67,6 +74,7 @@ impl Default for ReproduceOptions {
             threads: std::thread::available_parallelism().map_or(2, |n| n.get()),
             subjects: vec![("A".into(), Subject::A), ("B".into(), Subject::B)],
             sweep,
+            cancel: None,
         }
     }
 }
@@ -186,9 +194,10 @@ pub fn run_count(opts: &ReproduceOptions) -> usize {
 }
 
 impl ReproduceOptions {
-    /// Checks the options (threads `1 ..= 256`, a positive finite duration, at least one
-    /// subject, finite positive sweep gains); each run's configuration is then checked by
-    /// [`RunConfig::validate`].
+    /// Checks the options (threads `1 ..= 256`, at least one subject, finite positive sweep
+    /// gains, and the run configuration they give, by [`RunConfig::validate`]: a positive
+    /// finite duration, the plant) before any run starts; each run's configuration is checked
+    /// again when it runs.
     pub fn validate(&self) -> Result<(), ConfigError> {
         if !(1..=256).contains(&self.threads) {
             return Err(ConfigError::new("threads", format!("must be in 1 ..= 256 (got {})", self.threads)));
@@ -199,21 +208,24 @@ impl ReproduceOptions {
         for (i, &(l1, l2)) in self.sweep.iter().enumerate() {
             StsmcGains::<f64, 7>::uniform(STSMC_SWEEP_RHO, l1, l2).map_err(|e| ConfigError::new(format!("sweep[{i}].{}", e.parameter), e.reason))?;
         }
-        Ok(())
+        self.config(Subject::A, ControllerSpec::mstfltdc_paper()).validate()
+    }
+
+    /// The run configuration of `spec` on `subject` with these options' plant, seed and duration.
+    fn config(&self, subject: Subject, spec: ControllerSpec) -> RunConfig {
+        let mut c = RunConfig::paper(subject, spec, self.seed);
+        c.plant = self.plant;
+        c.duration_s = self.duration_s;
+        c
     }
 }
 
 /// Runs the reproduction ([`ReproduceOptions::validate`] first; every run through
-/// [`run_many`]). `progress` is called once per finished run with the controller name.
+/// [`run_many_with`] with the options' cancel flag). `progress` is called once per finished run with the controller name.
 pub fn reproduce(opts: &ReproduceOptions, progress: &(dyn Fn(&str) + Sync)) -> Result<Reproduction, ConfigError> {
     opts.validate()?;
     let task = default_task();
-    let cfg = |subject: Subject, spec: ControllerSpec| {
-        let mut c = RunConfig::paper(subject, spec, opts.seed);
-        c.plant = opts.plant;
-        c.duration_s = opts.duration_s;
-        c
-    };
+    let cfg = |subject: Subject, spec: ControllerSpec| opts.config(subject, spec);
     // Stage 1: everything but tuned STSMC (which needs MSTFLTDC's torque and the sweep).
     let mut jobs = Vec::new();
     let mut labels = Vec::new();
@@ -243,7 +255,7 @@ pub fn reproduce(opts: &ReproduceOptions, progress: &(dyn Fn(&str) + Sync)) -> R
         }
     }
     let mut results = Vec::with_capacity(jobs.len());
-    for r in run_many(&jobs, &task, opts.threads, &|i, _| progress(jobs[i].controller.name())) {
+    for r in run_many_with(&jobs, &task, opts.threads, &|i, _| progress(jobs[i].controller.name()), opts.cancel.as_deref()) {
         results.push(r?);
     }
     let noise = results
@@ -385,52 +397,49 @@ pub fn table(rep: &Reproduction, elapsed_s: f64, opts: &ReproduceOptions) -> Str
     s
 }
 
-/// A report file that could not be written, with its path.
-#[derive(Debug)]
-pub struct WriteError {
-    /// The file (or directory) that failed.
-    pub path: std::path::PathBuf,
-    /// What failed.
-    pub message: String,
-}
+/// A report file that could not be written: the file, the operation and the cause
+/// ([`crate::atomic::FileError`]).
+pub use crate::atomic::FileError as WriteError;
 
-impl std::fmt::Display for WriteError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: {}", self.path.display(), self.message)
-    }
-}
-
-impl std::error::Error for WriteError {}
-
-fn log_err(path: &Path) -> impl FnOnce(LogError) -> WriteError + '_ {
-    move |e| WriteError { path: path.to_path_buf(), message: e.to_string() }
+/// The reproduction's `metrics.json`: [`Reproduction::rows`] as pretty JSON with the crate's
+/// non-finite convention ([`crate::json`]; `docs/reproduction-metrics.json` is the committed one).
+pub fn metrics_json(rep: &Reproduction) -> Result<String, serde_json::Error> {
+    crate::json::to_string_pretty(&rep.rows)
 }
 
 fn highlight(r: &Row, label: &str) -> ScatterPoint {
     ScatterPoint { x: r.metrics.rms_error_rad, y: r.metrics.chattering, label: label.into() }
 }
 
-fn plot_err(path: &Path) -> impl FnOnce(PlotError) -> WriteError + '_ {
-    move |e| WriteError { path: path.to_path_buf(), message: e.0 }
-}
-
-/// Per-run MCAP and CSV logs `<dir>/<stem>.{mcap,csv}` and the figures of every kept run
-/// into `<dir>/figures/<stem>_<figure>.png` ([`crate::RUN_FIGURES`] and
+/// Per-run MCAP and CSV logs `<out>/<stem>.{mcap,csv}` and the figures of every kept run
+/// into `<out>/figures/<stem>_<figure>.png` ([`crate::RUN_FIGURES`] and
 /// [`crate::plots::RUN_FIGURES_EXTRA`]), with `stem = <subject>_<controller>_<gains>`; per subject
 /// the STSMC Pareto plot with MSTFLTDC and TDC marked (`<subject>_stsmc_pareto.png`) and the
 /// MSTFLTDC-vs-tuned-STSMC torque overlay (`<subject>_torque_mstfltdc_vs_stsmc.png`); and the
-/// TDE noise trade-off (`A_tde_noise_tradeoff.png`).
-pub fn write_files(rep: &Reproduction, out: &Path) -> Result<(), WriteError> {
+/// TDE noise trade-off (`A_tde_noise_tradeoff.png`). `out` is [`RunDir::root`] or a directory
+/// under it; every file is written atomically and recorded in `dir`'s manifest. When `dir`
+/// is [`RunDir::cancelled`], stops before the next file (the files written are complete).
+pub fn write_files(rep: &Reproduction, dir: &mut RunDir, out: &Path) -> Result<(), WriteError> {
     let fig = out.join("figures");
+    dir.create_dir(&fig)?;
     for (i, run) in &rep.runs {
         let r = &rep.rows[*i];
         let stem = format!("{}_{}_{}", r.subject, r.controller.to_lowercase(), r.gains);
-        let mcap = out.join(format!("{stem}.mcap"));
-        write_mcap_file(&run.recording, &mcap, &McapOptions::default()).map_err(log_err(&mcap))?;
-        let csv = out.join(format!("{stem}.csv"));
-        write_csv_file(&run.recording, &csv).map_err(log_err(&csv))?;
+        if dir.cancelled() {
+            return Ok(());
+        }
+        dir.write(&out.join(format!("{stem}.mcap")), |f| write_mcap(&run.recording, f, &McapOptions::default()))?;
+        if dir.cancelled() {
+            return Ok(());
+        }
+        dir.write(&out.join(format!("{stem}.csv")), |f| write_csv(&run.recording, f))?;
         let label = format!("{} ({}), subject {}", r.controller, r.gains, r.subject);
-        run_figures(&run.recording, &fig, &stem, &label).map_err(plot_err(&fig))?;
+        for (path, render) in run_figure_jobs(&run.recording, &fig, &stem, &label) {
+            if dir.cancelled() {
+                return Ok(());
+            }
+            dir.render(&path, render)?;
+        }
     }
     let subjects: Vec<&str> = {
         let mut v: Vec<&str> = rep.rows.iter().map(|r| r.subject.as_str()).collect();
@@ -439,6 +448,9 @@ pub fn write_files(rep: &Reproduction, out: &Path) -> Result<(), WriteError> {
     };
     for subj in subjects {
         let Some(m) = rep.row(subj, "MSTFLTDC", "paper") else { continue };
+        if dir.cancelled() {
+            return Ok(());
+        }
         let sweep = |stable: bool| -> Vec<ScatterPoint> {
             rep.rows
                 .iter()
@@ -457,23 +469,24 @@ pub fn write_files(rep: &Reproduction, out: &Path) -> Result<(), WriteError> {
         if let Some(t) = rep.row(subj, "TDC", "tuned") {
             groups.push(ScatterGroup { legend: "TDC (PD ω = 20 rad/s)".into(), points: vec![highlight(t, "TDC")], color: PALETTE[2], marker: Marker::Square });
         }
-        let path = fig.join(format!("{subj}_stsmc_pareto.png"));
-        scatter_groups(&path, &format!("STSMC gain sweep vs MSTFLTDC and TDC, subject {subj}"), "joint RMS error (rad)", "chattering index", &groups, true, true).map_err(plot_err(&path))?;
+        let title = format!("STSMC gain sweep vs MSTFLTDC and TDC, subject {subj}");
+        dir.render(&fig.join(format!("{subj}_stsmc_pareto.png")), |p| scatter_groups(p, &title, "joint RMS error (rad)", "chattering index", &groups, true, true))?;
         // Torque overlay, MSTFLTDC against tuned STSMC (paper Figs. 8 and 13), 1 s window.
         let run_of = |controller: &str, gains: &str| rep.runs.iter().find(|(i, _)| rep.rows[*i].subject == subj && rep.rows[*i].controller == controller && rep.rows[*i].gains == gains).map(|(_, r)| r);
         if let (Some(mr), Some(sr)) = (run_of("MSTFLTDC", "paper"), run_of("STSMC", "tuned")) {
-            let path = fig.join(format!("{subj}_torque_mstfltdc_vs_stsmc.png"));
+            if dir.cancelled() {
+                return Ok(());
+            }
             let t_end = mr.recording.t.last().copied().unwrap_or(0.0);
             let window = (0.5 * t_end - 0.5, 0.5 * t_end + 0.5);
-            torque_overlay(
-                &path,
-                &format!("Torque, MSTFLTDC vs tuned STSMC, subject {subj} (t = {:.1}–{:.1} s)", window.0, window.1),
-                &[("MSTFLTDC (Table 1)", &mr.recording), ("STSMC (tuned)", &sr.recording)],
-                &[0, 1, 3, 5],
-                Some(window),
-            )
-            .map_err(plot_err(&path))?;
+            let title = format!("Torque, MSTFLTDC vs tuned STSMC, subject {subj} (t = {:.1}–{:.1} s)", window.0, window.1);
+            dir.render(&fig.join(format!("{subj}_torque_mstfltdc_vs_stsmc.png")), |p| {
+                torque_overlay(p, &title, &[("MSTFLTDC (Table 1)", &mr.recording), ("STSMC (tuned)", &sr.recording)], &[0, 1, 3, 5], Some(window))
+            })?;
         }
+    }
+    if dir.cancelled() {
+        return Ok(());
     }
     // TDE noise trade-off: error vs chattering, points labelled "σ, cut-off".
     let noise = |stable: bool| -> Vec<ScatterPoint> {
@@ -497,7 +510,6 @@ pub fn write_files(rep: &Reproduction, out: &Path) -> Result<(), WriteError> {
     if let Some(t) = rep.row("A", "STSMC", "tuned") {
         groups.push(ScatterGroup { legend: "tuned STSMC (σ = 0)".into(), points: vec![highlight(t, "tuned STSMC (σ = 0)")], color: DESIRED, marker: Marker::Star });
     }
-    let path = fig.join("A_tde_noise_tradeoff.png");
-    scatter_groups(&path, "MSTFLTDC: velocity noise and the low-pass on ĥ (subject A)", "joint RMS error (rad)", "chattering index", &groups, true, true).map_err(plot_err(&path))?;
+    dir.render(&fig.join("A_tde_noise_tradeoff.png"), |p| scatter_groups(p, "MSTFLTDC: velocity noise and the low-pass on ĥ (subject A)", "joint RMS error (rad)", "chattering index", &groups, true, true))?;
     Ok(())
 }

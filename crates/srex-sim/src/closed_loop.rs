@@ -190,29 +190,7 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
     let mut sensor = Sensor::<N>::new(cfg.sensor, cfg.sample_period_s, seeds.sensor);
     let mut ctl = build_controller(cfg, &nominal_model)?;
 
-    let mut extra = BTreeMap::new();
-    extra.insert("nominal".into(), json!(match cfg.nominal { NominalSpec::ModelFree { scale } => format!("model-free (M_bar = {scale} diag M0(q_home))"), NominalSpec::Rnea => "RNEA".into() }));
-    extra.insert("substeps".into(), json!(cfg.substeps));
-    extra.insert("tde_cutoff_hz".into(), json!(cfg.tde_cutoff_hz));
-    extra.insert("tde_delay_samples".into(), json!(cfg.tde_delay_samples));
-    extra.insert("tde_velocity".into(), json!(format!("{:?}", cfg.tde_velocity)));
-    extra.insert("profile".into(), json!(cfg.profile_name()));
-    extra.insert("drive".into(), json!(cfg.drive.is_some()));
-    extra.insert("arm_on_cuffs".into(), json!(cfg.human.is_some()));
-    extra.insert("actuation_delay_samples".into(), json!(cfg.timing.actuation_delay_samples));
-    extra.insert("jitter_s".into(), json!(cfg.timing.jitter_s));
-    extra.insert("initial_offset_rad".into(), json!(cfg.initial_offset_rad));
-    extra.insert("parameter_error".into(), json!({"mass_rel": truth.error.mass_rel, "com_abs_m": truth.error.com_abs_m, "inertia_rel": truth.error.inertia_rel}));
-    let metadata = RunMetadata {
-        controller: cfg.controller.name().into(),
-        gains: cfg.controller.gains_json(),
-        subject: subject_label(truth.subject()),
-        plant: cfg.plant.name().into(),
-        task: format!("{duration} s"),
-        seed: cfg.seed,
-        sample_period_s: cfg.sample_period_s,
-        extra,
-    };
+    let metadata = run_metadata(cfg, task);
     let mut rec = Recording::new(metadata, &Output::<f64, N>::TERM_NAMES, if opts.record { steps } else { 0 });
     let mut stopped_at = None;
 
@@ -279,6 +257,38 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
     }
     let metrics = Metrics::of_recording(&rec, &std::array::from_fn(|i| nominal_model.limits()[i].tau_max), 0.0);
     Ok(RunResult { recording: rec, metrics, fault, stopped_at })
+}
+
+/// The metadata [`run_with`] records for `cfg` on `task` ([`Recording::metadata`], the
+/// `/metadata` message of an MCAP log): controller, gains, subject, plant, the run length
+/// (`task`: `"<duration> s"`), seed, sample period and the plant options in `extra`. A log
+/// that streams while the run runs writes it before the first sample.
+pub fn run_metadata(cfg: &RunConfig, task: &dyn Trajectory<N>) -> RunMetadata {
+    let duration = cfg.duration_s.unwrap_or_else(|| task.duration());
+    let truth = cfg.truth;
+    let mut extra = BTreeMap::new();
+    extra.insert("nominal".into(), json!(match cfg.nominal { NominalSpec::ModelFree { scale } => format!("model-free (M_bar = {scale} diag M0(q_home))"), NominalSpec::Rnea => "RNEA".into() }));
+    extra.insert("substeps".into(), json!(cfg.substeps));
+    extra.insert("tde_cutoff_hz".into(), json!(cfg.tde_cutoff_hz));
+    extra.insert("tde_delay_samples".into(), json!(cfg.tde_delay_samples));
+    extra.insert("tde_velocity".into(), json!(format!("{:?}", cfg.tde_velocity)));
+    extra.insert("profile".into(), json!(cfg.profile_name()));
+    extra.insert("drive".into(), json!(cfg.drive.is_some()));
+    extra.insert("arm_on_cuffs".into(), json!(cfg.human.is_some()));
+    extra.insert("actuation_delay_samples".into(), json!(cfg.timing.actuation_delay_samples));
+    extra.insert("jitter_s".into(), json!(cfg.timing.jitter_s));
+    extra.insert("initial_offset_rad".into(), json!(cfg.initial_offset_rad));
+    extra.insert("parameter_error".into(), json!({"mass_rel": truth.error.mass_rel, "com_abs_m": truth.error.com_abs_m, "inertia_rel": truth.error.inertia_rel}));
+    RunMetadata {
+        controller: cfg.controller.name().into(),
+        gains: cfg.controller.gains_json(),
+        subject: subject_label(truth.subject()),
+        plant: cfg.plant.name().into(),
+        task: format!("{duration} s"),
+        seed: cfg.seed,
+        sample_period_s: cfg.sample_period_s,
+        extra,
+    }
 }
 
 /// Runs `configs` on `task` on `threads` worker threads (a shared queue: each worker takes the

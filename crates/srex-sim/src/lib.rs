@@ -42,7 +42,7 @@ pub use analytic_plant::{AnalyticOptions, AnalyticPlant, Integrator};
 pub use as_built::AsBuiltPlant;
 pub use drive::{Drive, DriveConfig, DriveSignals, Stiffness, StribeckFriction};
 pub use human::{HumanArm, HumanConfig, Spasticity, Tremor};
-pub use closed_loop::{RunOptions, RunResult, build_controller, run, run_many, run_many_with, run_with};
+pub use closed_loop::{RunOptions, RunResult, build_controller, run, run_many, run_many_with, run_metadata, run_with};
 pub use config::{
     BASELINE_PD_OMEGA, BASELINE_PID, ControllerSetup, ControllerSpec, DEFAULT_M_BAR_SCALE, MAX_RECORDED_STEPS, MAX_SAMPLE_PERIOD_S, MAX_SUBSTEPS, N, NominalSpec, PlantKind,
     RunConfig, RunSeeds, MAX_ACTUATION_DELAY_SAMPLES, MAX_DRIVE_SUBSTEP_S, Profile, SREX_INITIAL_OFFSET_RAD, SREX_SUBSTEPS, Timing,
