@@ -42,10 +42,16 @@ fn short_srex_reproduction_runs_and_writes_its_files() {
     assert!(!rep.robust.is_empty());
     let dir = std::env::temp_dir().join(format!("srex-report-as-built-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    write_srex_files(&rep, &dir).unwrap();
+    let mut run_dir = srex_report::run_dir::RunDir::create(&dir, false, "test", serde_json::json!({})).unwrap();
+    let root = run_dir.root().to_path_buf();
+    write_srex_files(&rep, &mut run_dir, &root).unwrap();
+    let listed: Vec<String> = run_dir.files().map(|f| f.path.clone()).collect();
     for f in ["figures/srex_pareto.png", "figures/srex_robustness_delay_error.png", "figures/srex_robustness_encoder_chattering.png"] {
         assert!(dir.join(f).is_file(), "{f} missing");
+        assert!(listed.iter().any(|l| l == f), "{f} is not recorded for the manifest");
     }
+    run_dir.finish(srex_report::run_dir::Status::Complete, serde_json::json!({})).unwrap();
+    srex_report::run_dir::Manifest::read(&dir).unwrap().verify(&dir).unwrap();
     let json = metrics_json(&rep).unwrap();
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert!(v["table"].is_array() && v["controller_change"].is_array() && v["robustness"].is_array());

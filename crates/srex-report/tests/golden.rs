@@ -1,18 +1,20 @@
 //! The reproduction's `metrics.json` is bit-for-bit the one committed in
 //! `tests/reproduce-3s-metrics.json` (3 s of the triangle, the full STSMC sweep and noise
 //! study, both subjects, rapier plant, seed 1: `mstfl reproduce --duration 3 --no-files`).
+//! The files are compared as the command writes them ([`metrics_json`]: NaN as `"NaN"`,
+//! srex-report `json`); the switch from `null` to `"NaN"` changed no number.
 //!
 //! The file was generated with the code before the configuration/reporting refactor; a change
 //! that moves any metric by one ULP fails here. Regenerate it only with a documented reason
 //! (and rerun the full reproduction for the README).
 
-use srex_report::reproduce::{ReproduceOptions, reproduce};
+use srex_report::reproduce::{ReproduceOptions, metrics_json, reproduce};
 
 #[test]
 fn reproduction_metrics_are_bit_for_bit_unchanged() {
     let opts = ReproduceOptions { duration_s: Some(3.0), ..ReproduceOptions::default() };
     let rep = reproduce(&opts, &|_| {}).expect("valid options");
-    let got = serde_json::to_string_pretty(&rep.rows).expect("rows serialise");
+    let got = metrics_json(&rep).expect("rows serialise");
     let want = include_str!("reproduce-3s-metrics.json");
     if got != want {
         let first = got.lines().zip(want.lines()).enumerate().find(|(_, (a, b))| a != b);
@@ -27,7 +29,7 @@ fn reproduction_metrics_are_bit_for_bit_unchanged() {
 #[ignore = "full reproduction: run with --release -- --ignored"]
 fn full_reproduction_metrics_are_bit_for_bit_the_readme_ones() {
     let rep = reproduce(&ReproduceOptions::default(), &|_| {}).expect("valid options");
-    let got = serde_json::to_string_pretty(&rep.rows).expect("rows serialise");
+    let got = metrics_json(&rep).expect("rows serialise");
     let want = include_str!("../../../docs/reproduction-metrics.json");
     if got != want {
         let first = got.lines().zip(want.lines()).enumerate().find(|(_, (a, b))| a != b);
