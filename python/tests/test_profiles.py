@@ -3,6 +3,7 @@
 ConfigError naming the Rust path, and the ideal profile is unchanged."""
 
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -237,6 +238,36 @@ def _cli():
     return None
 
 
+def _cli_json(text):
+    """The CLI's --json, with its NaN, +inf and -inf (the strings "NaN", "Infinity", "-Infinity")
+    as floats."""
+    special = {"NaN": math.nan, "Infinity": math.inf, "-Infinity": -math.inf}
+
+    def dec(v):
+        if isinstance(v, str):
+            return special.get(v, v)
+        if isinstance(v, list):
+            return [dec(x) for x in v]
+        if isinstance(v, dict):
+            return {k: dec(x) for k, x in v.items()}
+        return v
+
+    return dec(json.loads(text))
+
+
+def _same_metrics(cli, as_dict):
+    """Equal bit for bit, NaN equal to NaN (as_dict writes a NaN as None)."""
+
+    def same(a, b):
+        if isinstance(b, list):
+            return isinstance(a, list) and len(a) == len(b) and all(map(same, a, b))
+        if b is None:
+            return isinstance(a, float) and math.isnan(a)
+        return a == b
+
+    return all(same(cli[k], v) for k, v in as_dict.items())
+
+
 def test_srex_matches_the_cli(srex_result):
     cli = _cli()
     if cli is None:
@@ -248,10 +279,10 @@ def test_srex_matches_the_cli(srex_result):
         timeout=600,
     )
     assert proc.returncode == 0, proc.stderr
-    got = json.loads(proc.stdout)
+    got = _cli_json(proc.stdout)
     want = srex_result.metrics.as_dict()
     # Both print the shortest round-trip decimal of the same f64: equal bit for bit.
-    assert {k: got[k] for k in want} == want
+    assert _same_metrics(got, want), (got, want)
     assert got["controller"] == "MSTFLTDC" and got["stable"] is True and got["seed"] == 1
 
 
@@ -372,8 +403,7 @@ def test_recommended_srex_run_is_finite_and_matches_the_cli(recommended_result):
         timeout=600,
     )
     assert proc.returncode == 0, proc.stderr
-    got = json.loads(proc.stdout)
+    got = _cli_json(proc.stdout)
     # The same recommendation and the same run: equal bit for bit.
     assert got["rms_error_rad"] == m.rms_error_rad
-    want = m.as_dict()
-    assert {k: got[k] for k in want} == want
+    assert _same_metrics(got, m.as_dict())

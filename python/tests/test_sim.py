@@ -1,7 +1,12 @@
 """Simulation bindings: result arrays, metrics, determinism, batch runs, MCAP read back with
-the `mcap` package, pandas, and a short reproduction."""
+the `mcap` package (NaN and infinities, and the log a killed `mstfl simulate` leaves), pandas,
+and a short reproduction."""
 
 import json
+import os
+import pathlib
+import signal
+import subprocess
 import threading
 import time
 
@@ -207,16 +212,22 @@ def test_mcap_read_back(result, tmp_path):
     n = result.save_mcap(path, decimate=2)
     counts: dict[str, int] = {}
     first = {}
+    torque = []
     with open(path, "rb") as f:
         reader = make_reader(f)
         for schema, channel, message in reader.iter_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
             first.setdefault(channel.topic, json.loads(message.data))
             assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
+            if channel.topic == "/torque":
+                torque.append([float(x) for x in json.loads(message.data)["tau"]])
     assert sum(counts.values()) == n
     assert set(counts) == set(mstfl.TOPICS)
     assert counts["/joint_state"] == len(result) // 2
     assert first["/metadata"]["controller"] == "MSTFLTDC"
+    # Every value reads back exactly (shortest round-trip JSON numbers), decimated by 2.
+    np.testing.assert_array_equal(np.array(torque), result.tau[::2])
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")], "no temporary is left beside the file"
     uncompressed = tmp_path / "raw.mcap"
     result.save_mcap(uncompressed, compression=None)
     assert uncompressed.stat().st_size > path.stat().st_size
@@ -224,7 +235,85 @@ def test_mcap_read_back(result, tmp_path):
         result.save_mcap(path, compression="brotli")
     with pytest.raises(mstfl.LogError) as ei:
         result.save_mcap(tmp_path / "missing-dir" / "x.mcap")
-    assert isinstance(ei.value, OSError)
+    assert isinstance(ei.value, OSError) and "x.mcap" in str(ei.value)
+
+
+DATA = pathlib.Path(__file__).parent / "data"
+
+
+def test_mcap_keeps_nan_and_infinities():
+    """A log of a diverging run (written by srex-report's MCAP writer; the Rust test
+    `python_fixture_is_what_the_writer_writes` keeps the file current): NaN, +inf and -inf are
+    the strings "NaN", "Infinity", "-Infinity", which float() reads back; the schema says so."""
+    from mcap.reader import make_reader
+
+    js, tq, terms, cart = [], [], [], []
+    with open(DATA / "nonfinite.mcap", "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages():
+            d = json.loads(message.data)
+            if channel.topic == "/joint_state":
+                js.append([float(x) for x in d["q"]])
+                assert '"enum":["NaN","Infinity","-Infinity"]' in schema.data.decode()
+            elif channel.topic == "/torque":
+                tq.append([float(x) for x in d["tau"]])
+            elif channel.topic == "/controller_terms":
+                terms.append([float(x) for x in d["terms"]["v"]])
+            elif channel.topic == "/cartesian":
+                cart.append(float(d["x"]["y"]))
+    assert len(js) == 3
+    assert not np.isnan(js[0]).any() and np.isnan(js[1][2]) and np.isnan(js[2][2])
+    assert js[1][3] == pytest.approx(1.3)
+    assert tq[0] == [1.5] * 7
+    assert tq[2][0] == np.inf and tq[2][6] == -np.inf and tq[2][1] == 1.5
+    assert np.isnan(terms[1][3]) and terms[1][0] == -2.0
+    assert cart == [0.2, np.inf, np.inf]
+
+
+def _mstfl_binary():
+    """The `mstfl` command: $MSTFL_BIN, or a cargo build of it under the repository's target dir."""
+    if os.environ.get("MSTFL_BIN"):
+        return pathlib.Path(os.environ["MSTFL_BIN"])
+    root = pathlib.Path(__file__).resolve().parents[2]
+    targets = [pathlib.Path(os.environ["CARGO_TARGET_DIR"])] if os.environ.get("CARGO_TARGET_DIR") else []
+    found = [t / profile / "mstfl" for t in targets + [root / "target"] for profile in ("release", "debug") if (t / profile / "mstfl").is_file()]
+    return max(found, key=lambda p: p.stat().st_mtime, default=None)  # the newest build
+
+
+def test_killed_simulate_leaves_a_log_whose_complete_chunks_read(tmp_path):
+    """SIGKILL during `mstfl simulate --out`: the streamed log (a hidden temporary, no
+    summary) reads with the streaming reader up to its last complete chunk: the metadata,
+    then whole samples from t = 0, at most 0.25 s of simulated time short of where it was."""
+    from mcap.reader import NonSeekingReader
+
+    exe = _mstfl_binary()
+    if exe is None:
+        pytest.skip("no mstfl binary: set MSTFL_BIN or build it (cargo build -p mstfl-cli)")
+    out = tmp_path / "run"
+    p = subprocess.Popen([str(exe), "simulate", "--task", "elbow", "--plant", "analytic", "--duration", "60", "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    partial = out / ".mstfltdc.partial.mcap"
+    deadline = time.monotonic() + 120
+    while not partial.exists() and p.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.002)
+    time.sleep(0.6)
+    assert p.poll() is None, "the run ended before it could be killed"
+    p.send_signal(signal.SIGKILL)
+    p.wait(timeout=60)
+    assert not (out / "manifest.json").exists() and not (out / "mstfltdc.mcap").exists()
+    topics, times = [], []
+    with open(partial, "rb") as f:
+        try:
+            # In file order: log_time_order=True would read (and fail on) the whole file first.
+            for _, channel, message in NonSeekingReader(f, validate_crcs=True).iter_messages(log_time_order=False):
+                topics.append(channel.topic)
+                if channel.topic == "/joint_state":
+                    times.append(float(json.loads(message.data)["t"]))
+        except Exception as e:  # the cut: the first incomplete record ends the read
+            print(f"read ended at the cut: {type(e).__name__}: {e}")
+    assert topics[0] == "/metadata"
+    assert len(topics) == 1 + 5 * len(times), "whole samples only"
+    assert len(times) >= 200, "the first 0.25 s chunk was flushed"
+    np.testing.assert_array_equal(np.array(times), np.arange(len(times)) * mstfl.PAPER_SAMPLE_PERIOD_S)
+    print(f"{len(times)} samples ({times[-1]:.4f} s) readable after SIGKILL")
 
 
 def test_csv_and_pandas(result, tmp_path):

@@ -46,7 +46,8 @@
 //! `sample_period_s` below about 0.5 ms). A file cut inside a chunk (a kill during the chunk's
 //! write) loses that chunk instead; the earlier ones are intact. Read such a file with a
 //! streaming reader (Rust [`read_mcap_prefix`]; Python
-//! `mcap.reader.NonSeekingReader(f).iter_messages()`, stopping at the first error) — it has
+//! `mcap.reader.NonSeekingReader(f).iter_messages(log_time_order=False)`, stopping at the
+//! first error: with the default `log_time_order=True` it reads the whole file first) — it has
 //! no summary section, so indexed readers (`make_reader` on a seekable file, `mcap info`)
 //! reject it. The flushes reach the operating system, not the disk: after a power cut the
 //! operating system's write-back delay (Linux: up to about 30 s by default) applies; the

@@ -209,9 +209,12 @@ impl PyRunResult {
     fn __len__(&self) -> usize {
         self.0.recording.len()
     }
-    /// Writes the run as MCAP (topics `TOPICS`, JSON messages): every `decimate`-th sample,
-    /// chunks compressed with "zstd" (default) or None. Returns the number of messages written.
-    /// Raises LogError (an OSError).
+    /// Writes the run as MCAP (topics `TOPICS`, JSON messages; NaN, +inf and -inf as the
+    /// strings "NaN", "Infinity", "-Infinity", which `float()` reads back): every
+    /// `decimate`-th sample, chunks compressed with "zstd" (default) or None and closed every
+    /// 0.25 s of simulated time. The file appears under its name only when complete (it is
+    /// written to a hidden temporary beside it, synced, then renamed). Returns the number of
+    /// messages written. Raises LogError (an OSError) naming the file.
     #[pyo3(signature = (path, *, decimate=1, compression=Some("zstd")))]
     fn save_mcap(&self, py: Python<'_>, path: std::path::PathBuf, decimate: usize, compression: Option<&str>) -> PyResult<u64> {
         let compression = match compression {
@@ -219,11 +222,12 @@ impl PyRunResult {
             Some("zstd") => Some(mcap::Compression::Zstd),
             Some(other) => return Err(pyo3::exceptions::PyValueError::new_err(format!("compression: expected \"zstd\" or None, got {other:?}"))),
         };
-        let opts = McapOptions { compression, decimate };
+        let opts = McapOptions { compression, decimate, ..McapOptions::default() };
         let rec = &self.0.recording;
         py.detach(|| srex_report::write_mcap_file(rec, &path, &opts)).map_err(|e| log_error(py, &path, &e))
     }
-    /// Writes the run as CSV (one row per sample). Raises LogError.
+    /// Writes the run as CSV (one row per sample; non-finite values as NaN, inf, -inf), under
+    /// its name only when complete, as `save_mcap`. Raises LogError naming the file.
     fn save_csv(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
         let rec = &self.0.recording;
         py.detach(|| srex_report::write_csv_file(rec, &path)).map_err(|e| log_error(py, &path, &e))
