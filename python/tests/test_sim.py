@@ -5,6 +5,7 @@ and a short reproduction."""
 import json
 import os
 import pathlib
+import shutil
 import signal
 import subprocess
 import threading
@@ -270,13 +271,15 @@ def test_mcap_keeps_nan_and_infinities():
 
 
 def _mstfl_binary():
-    """The `mstfl` command: $MSTFL_BIN, or a cargo build of it under the repository's target dir."""
-    if os.environ.get("MSTFL_BIN"):
-        return pathlib.Path(os.environ["MSTFL_BIN"])
-    root = pathlib.Path(__file__).resolve().parents[2]
-    targets = [pathlib.Path(os.environ["CARGO_TARGET_DIR"])] if os.environ.get("CARGO_TARGET_DIR") else []
-    found = [t / profile / "mstfl" for t in targets + [root / "target"] for profile in ("release", "debug") if (t / profile / "mstfl").is_file()]
-    return max(found, key=lambda p: p.stat().st_mtime, default=None)  # the newest build
+    """The `mstfl` binary, found as test_profiles finds it: $MSTFL_CLI, else on PATH, else the
+    newest cargo build in the target directory."""
+    if os.environ.get("MSTFL_CLI"):
+        return pathlib.Path(os.environ["MSTFL_CLI"])
+    if shutil.which("mstfl"):
+        return pathlib.Path(shutil.which("mstfl"))
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", pathlib.Path(__file__).resolve().parents[2] / "target"))
+    found = [target / profile / "mstfl" for profile in ("release", "debug") if (target / profile / "mstfl").is_file()]
+    return max(found, key=lambda p: p.stat().st_mtime, default=None)
 
 
 def test_killed_simulate_leaves_a_log_whose_complete_chunks_read(tmp_path):
@@ -287,7 +290,7 @@ def test_killed_simulate_leaves_a_log_whose_complete_chunks_read(tmp_path):
 
     exe = _mstfl_binary()
     if exe is None:
-        pytest.skip("no mstfl binary: set MSTFL_BIN or build it (cargo build -p mstfl-cli)")
+        pytest.skip("no mstfl binary (set MSTFL_CLI, put it on PATH, or cargo build -p mstfl-cli)")
     out = tmp_path / "run"
     p = subprocess.Popen([str(exe), "simulate", "--task", "elbow", "--plant", "analytic", "--duration", "60", "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     partial = out / ".mstfltdc.partial.mcap"

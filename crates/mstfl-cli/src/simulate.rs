@@ -287,7 +287,7 @@ fn exit_code(signals: &Signals) -> ExitCode {
 
 /// The run, its printed metrics and (with `dir`) its files; returns the run and the number of
 /// MCAP messages written.
-fn simulate(a: &SimulateArgs, cfg: &RunConfig, task: &(dyn Trajectory<7> + Sync), samples: usize, mut dir: Option<&mut RunDir>, signals: &Signals) -> Result<(RunResult, u64), String> {
+fn simulate(a: &SimulateArgs, cfg: &RunConfig, task: &(dyn Trajectory<7> + Sync), samples: usize, dir: Option<&mut RunDir>, signals: &Signals) -> Result<(RunResult, u64), String> {
     let stem = cfg.controller.name().to_lowercase();
     let names: Vec<String> = Output::<f64, 7>::TERM_NAMES.iter().map(|s| s.to_string()).collect();
     let log_error = |dir: &RunDir, path: &std::path::Path, e: LogError| match e {
@@ -322,7 +322,7 @@ fn simulate(a: &SimulateArgs, cfg: &RunConfig, task: &(dyn Trajectory<7> + Sync)
     }
     let r = r.map_err(|e| format!("invalid configuration: {e}"))?;
     print_metrics(a, cfg, &r, t0.elapsed().as_secs_f64())?;
-    let Some(dir) = dir.as_deref_mut() else { return Ok((r, 0)) };
+    let Some(dir) = dir else { return Ok((r, 0)) };
     let mut messages = 0;
     if let Some((l, path)) = log {
         let (n, file) = l.finish().map_err(|e| log_error(dir, &path, e))?;

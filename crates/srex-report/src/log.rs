@@ -56,7 +56,6 @@
 use crate::atomic::{FileError, write_atomic};
 use crate::json::{self, number_schema};
 use mcap::records::MessageHeader;
-use mstfl_core::{Measurement, Reference};
 use mcap::write::NoSeek;
 use mcap::{Compression, McapError, WriteOptions};
 use serde::Serialize;
@@ -230,7 +229,7 @@ impl<W: Write, const N: usize> McapLog<W, N> {
     /// (`metadata` plus `joints = N`, `term_names`, `samples`), flushed at once so that even a
     /// run killed before its first interval leaves them readable.
     pub fn new(w: W, metadata: &RunMetadata, term_names: &[String], samples: usize, opts: &McapOptions) -> Result<Self, LogError> {
-        if !(opts.flush_interval_s > 0.0) {
+        if opts.flush_interval_s.is_nan() || opts.flush_interval_s <= 0.0 {
             return Err(LogError::Option(format!("flush_interval_s must be > 0 (got {})", opts.flush_interval_s)));
         }
         let mut mw = WriteOptions::new()
@@ -363,28 +362,12 @@ impl<W: Write, const N: usize> McapLog<W, N> {
     }
 }
 
-/// Sample `k` of `rec` as the runner produced it.
-fn sample_of<const N: usize>(rec: &Recording<N>, k: usize) -> Sample<'_, N> {
-    Sample {
-        t: rec.t[k],
-        q: rec.q[k],
-        qd: rec.qd[k],
-        meas: Measurement { q: rec.q_meas[k], qd: rec.qd_meas[k] },
-        reference: Reference { q: rec.q_d[k], qd: rec.qd_d[k], qdd: rec.qdd_d[k] },
-        tau: rec.tau[k],
-        tau_ex: rec.tau_ex[k],
-        x_d: rec.x_d[k],
-        x: rec.x[k],
-        terms: rec.terms_at(k),
-    }
-}
-
 /// Write `rec` as MCAP to `w` (see the module docs for topics, schemas and chunks). Returns
 /// the number of messages written.
 pub fn write_mcap<const N: usize, W: Write>(rec: &Recording<N>, w: W, opts: &McapOptions) -> Result<u64, LogError> {
     let mut log = McapLog::<W, N>::new(w, &rec.metadata, rec.term_names(), rec.len(), opts)?;
-    for k in 0..rec.len() {
-        log.push(&sample_of(rec, k))?;
+    for s in (0..rec.len()).map_while(|k| rec.sample(k)) {
+        log.push(&s)?;
     }
     Ok(log.finish()?.0)
 }

@@ -180,24 +180,6 @@ impl std::io::Write for Shared {
     }
 }
 
-/// Samples of `rec` as the runner produced them.
-fn samples(rec: &Recording<7>) -> Vec<Sample<'_, 7>> {
-    (0..rec.len())
-        .map(|k| Sample {
-            t: rec.t[k],
-            q: rec.q[k],
-            qd: rec.qd[k],
-            meas: mstfl_core::Measurement { q: rec.q_meas[k], qd: rec.qd_meas[k] },
-            reference: mstfl_core::Reference { q: rec.q_d[k], qd: rec.qd_d[k], qdd: rec.qdd_d[k] },
-            tau: rec.tau[k],
-            tau_ex: rec.tau_ex[k],
-            x_d: rec.x_d[k],
-            x: rec.x[k],
-            terms: rec.terms_at(k),
-        })
-        .collect()
-}
-
 #[test]
 fn a_log_killed_at_any_instant_keeps_every_message_before_its_last_flush() {
     // 1.2 s at 1.25 ms: 960 samples, a flush every 0.25 s (200 samples).
@@ -208,7 +190,7 @@ fn a_log_killed_at_any_instant_keeps_every_message_before_its_last_flush() {
     let (mut seen_len, mut readable) = (usize::MAX, 0u64);
     let (mut worst_msgs, mut worst_s) = (0u64, 0.0f64);
     let mut last_readable_t = 0.0;
-    for s in samples(&rec) {
+    for s in (0..rec.len()).map(|k| rec.sample(k).unwrap()) {
         log.push(&s).unwrap();
         // The file changes only when a chunk is flushed; re-read it then.
         let bytes = out.0.borrow().clone();

@@ -194,6 +194,24 @@ impl<const N: usize> Recording<N> {
         &self.terms[k * n..(k + 1) * n]
     }
 
+    /// Sample `k` as the runner pushed it (`None` when `k ≥ len()`), e.g. to replay a
+    /// recording into a streaming log.
+    pub fn sample(&self, k: usize) -> Option<Sample<'_, N>> {
+        let n = self.term_names.len();
+        Some(Sample {
+            t: *self.t.get(k)?,
+            q: *self.q.get(k)?,
+            qd: *self.qd.get(k)?,
+            meas: Measurement { q: *self.q_meas.get(k)?, qd: *self.qd_meas.get(k)? },
+            reference: Reference { q: *self.q_d.get(k)?, qd: *self.qd_d.get(k)?, qdd: *self.qdd_d.get(k)? },
+            tau: *self.tau.get(k)?,
+            tau_ex: *self.tau_ex.get(k)?,
+            x_d: *self.x_d.get(k)?,
+            x: *self.x.get(k)?,
+            terms: self.terms.get(k * n..(k + 1) * n)?,
+        })
+    }
+
     /// Joint tracking error `e_k = q_k − q_d,k`, rad.
     pub fn joint_error(&self) -> Vec<SVector<f64, N>> {
         self.q.iter().zip(&self.q_d).map(|(q, qd)| q - qd).collect()
