@@ -1,10 +1,12 @@
 //! `mstfl`: the project's front door. See `mstfl --help`.
 
 mod check;
+mod faults;
 mod outputs;
 mod reproduce;
 mod signals;
 mod simulate;
+mod soak;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -30,6 +32,12 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Write the SREx URDF (optionally with a subject's arm segments merged into the links).
     ExportUrdf(simulate::ExportArgs),
+    /// Inject every fault (missed and late cycles, spikes, dropouts, stuck encoder, count
+    /// jump, velocity noise, amplifier saturation, power loss, comm delay, spasm, payload) on
+    /// both subjects and tabulate what the controller detected, how it reacted and recovered.
+    Faults(faults::FaultsArgs),
+    /// One long closed-loop run with random faults: no NaN, bounded state, flat memory.
+    Soak(soak::SoakArgs),
 }
 
 fn main() -> ExitCode {
@@ -46,6 +54,8 @@ fn main() -> ExitCode {
         Command::Reproduce(a) => signals::Signals::install().and_then(|s| reproduce::run(a, &s)),
         Command::Simulate(a) => signals::Signals::install().and_then(|s| simulate::run_simulate(a, &s)),
         Command::ExportUrdf(a) => simulate::run_export(a).map(|()| ExitCode::SUCCESS),
+        Command::Faults(a) => faults::run(a).map(|()| ExitCode::SUCCESS),
+        Command::Soak(a) => soak::run(a).map(|()| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

@@ -11,6 +11,7 @@
 //! | JSON that keeps NaN and ±∞ | [`json`]: `"NaN"`, `"Infinity"`, `"-Infinity"` in every JSON written |
 //! | figures | [`plots`]: [`plots::run_figures`] with the names [`RUN_FIGURES`] (shared with Python's `mstfl.plot`), [`plots::scatter_plot`], [`plots::time_plot`] |
 //! | the SREx as built | [`as_built`]: the `srex` profile's tuning sweep, main table (both subjects, three speeds) and report |
+//! | faults | [`faults`]: the fault campaign of `mstfl faults` (every fault on both subjects, the table of detection, reaction and recovery); [`soak`]: one long run with random faults, streaming statistics and memory |
 //! | reproduction | [`reproduce`]: the paper's Table 2 with the STSMC sweep and the TDE noise study, its Markdown table and files (used by `mstfl reproduce` and Python's `mstfl.reproduce`) |
 //!
 //! Signal names are the simulator's ([`srex_sim::JOINT_SIGNALS`], the core's
@@ -19,11 +20,13 @@
 
 pub mod as_built;
 pub mod atomic;
+pub mod faults;
 pub mod json;
 mod log;
 pub mod plots;
 pub mod reproduce;
 pub mod run_dir;
+pub mod soak;
 
 pub use log::{CHUNK_SIZE_BYTES, FLUSH_INTERVAL_S, LogError, LoggedMessage, McapLog, McapOptions, TOPICS, read_mcap, read_mcap_prefix, write_csv, write_csv_file, write_mcap, write_mcap_file};
 pub use plots::RUN_FIGURES;

@@ -13,14 +13,18 @@
 //!
 //! A controller fault (e.g. the state left its sanity range: an unstable run) is recorded in
 //! [`RunResult::fault`]; the run then continues with the controller's safe torque so the log
-//! shows what happened.
+//! shows what happened (or, with injected faults and an operator, until the operator resets
+//! it: [`crate::faults`]; what the supervision reported is in [`RunResult::supervision`]).
 
 use crate::config::{ControllerSpec, N, NominalSpec, PlantKind, RunConfig};
 use crate::error::ConfigError;
+use crate::faults::{ControllerClock, FaultRuntime, InjectedLink, LinkInjection, LogWhat, StepStatus, SupervisionLog};
 use crate::{AnalyticOptions, AnalyticPlant, AsBuiltPlant, Integrator, Drive, HumanArm, Metrics, Plant, RapierOptions, RapierPlant, Recording, RunMetadata, Sample, Sensor, Trajectory, loads_from_model};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::cell::Cell;
 use std::collections::VecDeque;
+use std::rc::Rc;
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
 use mstfl_core::{Config, ConstantInertia, Control, Ctc, GainError, Limits, Mstfltdc, Output, Pid, Stsmc, Tdc};
@@ -42,8 +46,13 @@ pub struct RunResult {
     pub fault: Option<(f64, String)>,
     /// `Some(t)` when the run was stopped before its end (an observer returned
     /// [`ControlFlow::Break`] or the cancel flag of [`RunOptions`] was set) after the sample
-    /// at `t` (s); the recording and the metrics cover `[0, t]`. `None` for a complete run.
+    /// at `t` (s); the recording covers `[0, t]`, and so do the metrics when an observer
+    /// stopped it (the cancel flag: NaN, see [`RunOptions::cancel`]). `None` for a complete run.
     pub stopped_at: Option<f64>,
+    /// What the controller's supervision reported (events, latches, the operator's resets, the
+    /// injected faults; per sample when the run records). Counts only, and nothing injected,
+    /// in a run without faults.
+    pub supervision: SupervisionLog,
 }
 
 /// What a run does besides the control loop: a per-sample observer (streaming logs, live
@@ -56,6 +65,10 @@ pub struct RunOptions<'a> {
     pub observer: Option<&'a mut (dyn FnMut(&Sample<'_, N>) -> ControlFlow<()> + Send)>,
     /// Read (relaxed) once per control period; when `true` the run stops after the current
     /// sample ([`RunResult::stopped_at`]). Setting it is how another thread interrupts a run.
+    /// A cancelled run is abandoned: its metrics are not computed (NaN, as with `record:
+    /// false`; the limit-cycle detector alone costs about 0.1 s per 10 000 samples), so
+    /// `run_with` returns within one control period of the flag; [`Metrics::of_recording`]
+    /// computes them from the recording if wanted.
     pub cancel: Option<&'a AtomicBool>,
     /// Keep every sample in [`RunResult::recording`] (default `true`). With `false` the
     /// recording holds no samples and the metrics are NaN: memory stays constant over any
@@ -86,17 +99,24 @@ fn gain_error(field: &str, e: GainError) -> ConfigError {
     ConfigError::new(format!("{field}.{}{joint}", e.parameter), e.reason)
 }
 
-/// Builds the controller of `cfg` against the exoskeleton's nominal model (torque limits
-/// from the model's joint limits). Fails, naming the field, when the controller's own
-/// validation rejects a setting (e.g. `tde_cutoff_hz`).
+/// Builds the controller of `cfg` against the exoskeleton's nominal model: the law as
+/// published ([`Config::law_only`]) with the model's torque limits, or, with
+/// [`RunConfig::deployment`], [`srex_model::deployment_config`] of the nominal model (rate
+/// limit, supervision, following-error limit). Fails, naming the field, when the
+/// controller's own validation rejects a setting (e.g. `tde_cutoff_hz`).
 pub fn build_controller(cfg: &RunConfig, nominal_model: &Model<f64, N>) -> Result<Box<dyn Control<f64, N> + Send>, ConfigError> {
-    let tau_max = V7::from_fn(|i, _| nominal_model.limits()[i].tau_max);
+    let base = if cfg.deployment {
+        srex_model::deployment_config(nominal_model, cfg.sample_period_s).map_err(|e| gain_error("deployment", e))?
+    } else {
+        let tau_max = V7::from_fn(|i, _| nominal_model.limits()[i].tau_max);
+        let law = Config::law_only();
+        Config { limits: Limits { tau_max, ..law.limits }, ..law }
+    };
     let config = Config {
-        limits: Limits::with_tau_max(tau_max),
         tde_cutoff_hz: cfg.tde_cutoff_hz,
         actuation_delay_samples: cfg.tde_delay_samples,
         tde_velocity: cfg.tde_velocity,
-        ..Config::default()
+        ..base
     };
     fn make<Nm: mstfl_core::NominalModel<f64, N> + Send + 'static>(spec: &ControllerSpec, nom: Nm, config: Config<f64, N>) -> Result<Box<dyn Control<f64, N> + Send>, GainError> {
         Ok(match *spec {
@@ -126,8 +146,10 @@ pub fn build_controller(cfg: &RunConfig, nominal_model: &Model<f64, N>) -> Resul
 /// The plant of `cfg`: the rigid-body link plant, wrapped in an [`AsBuiltPlant`] when the
 /// configuration has a drive train or an arm on cuffs (the ideal profile runs the link plant
 /// alone, exactly as before those existed). `q_start` is the task's start (the arm's neutral
-/// posture and the pose at which the drive's damping is computed).
-fn build_plant(cfg: &RunConfig, q_start: &V7, seeds: &crate::RunSeeds) -> Box<dyn Plant<N>> {
+/// posture and the pose at which the drive's damping is computed). With `link_faults` the link
+/// plant is wrapped so the runner can add the subject's torques and a payload to it
+/// ([`crate::faults`]; validation guarantees a drive then).
+fn build_plant(cfg: &RunConfig, q_start: &V7, seeds: &crate::RunSeeds, link_faults: Option<Rc<Cell<LinkInjection>>>) -> Box<dyn Plant<N>> {
     let truth = cfg.truth;
     let true_model = if cfg.human.is_some() { truth.exo_true_model(seeds.parameter_error) } else { truth.true_model(seeds.parameter_error) };
     let mut loads = loads_from_model(&true_model, cfg.friction, &cfg.disturbance, seeds.disturbance);
@@ -138,6 +160,7 @@ fn build_plant(cfg: &RunConfig, q_start: &V7, seeds: &crate::RunSeeds) -> Box<dy
     } else {
         true_model.clone()
     };
+    let link_loads = link_faults.as_ref().map(|_| loads.clone());
     let link: Box<dyn Plant<N>> = match cfg.plant {
         PlantKind::Rapier => Box::new(RapierPlant::new(&link_model, loads, RapierOptions { substeps: cfg.substeps, ..Default::default() })),
         PlantKind::Analytic => {
@@ -147,6 +170,10 @@ fn build_plant(cfg: &RunConfig, q_start: &V7, seeds: &crate::RunSeeds) -> Box<dy
             let integrator = if cfg.drive.is_some() { Integrator::SemiImplicitEuler } else { Integrator::Rk4 };
             Box::new(AnalyticPlant::new(link_model.clone(), loads, AnalyticOptions { substeps: cfg.substeps, integrator }))
         }
+    };
+    let link = match (link_faults, link_loads) {
+        (Some(cell), Some(loads)) => Box::new(InjectedLink::new(link, link_model.clone(), loads, cell)),
+        _ => link,
     };
     if cfg.drive.is_none() && cfg.human.is_none() {
         return link;
@@ -177,6 +204,16 @@ pub fn run(cfg: &RunConfig, task: &dyn Trajectory<N>) -> Result<RunResult, Confi
 }
 
 /// [`run`] with an observer, a cancel flag and the choice of recording ([`RunOptions`]).
+///
+/// With faults ([`RunConfig::faults`], [`crate::faults`]) one period `k` also: starts the
+/// faults whose onset is `k`; passes the encoder reading and the measurement through them;
+/// skips the controller on a missed cycle (the drive holds the last torque) and gives it the
+/// measured time since its previous call; delays, clamps or cuts the command at the drive;
+/// adds the subject's torques and the payload to the link plant; jitters the next sample
+/// instant in a late-cycle window; and, as the operator, resets a latched controller and
+/// blends the reference back to the task ([`crate::faults::Operator`]; the recorded reference is
+/// the one the controller tracked). Without faults every one of these is skipped and
+/// the run is bit for bit the fault-free one.
 pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<'_>) -> Result<RunResult, ConfigError> {
     // The fields here; the controller's own checks when it is built below (once).
     cfg.validate_fields()?;
@@ -186,13 +223,17 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
     let truth = cfg.truth;
     let nominal_model = truth.nominal();
     let r0 = task.reference(0.0);
-    let mut plant = build_plant(cfg, &r0.q, &seeds);
+    let mut faults = FaultRuntime::new(&cfg.faults, cfg.sample_period_s, cfg.sensor.resolution_rad(), seeds.faults);
+    let link_cell = (faults.is_some() && cfg.faults.acts_on_plant()).then(InjectedLink::cell);
+    let mut plant = build_plant(cfg, &r0.q, &seeds, link_cell.clone());
     let mut sensor = Sensor::<N>::new(cfg.sensor, cfg.sample_period_s, seeds.sensor);
     let mut ctl = build_controller(cfg, &nominal_model)?;
 
     let metadata = run_metadata(cfg, task);
     let mut rec = Recording::new(metadata, &Output::<f64, N>::TERM_NAMES, if opts.record { steps } else { 0 });
     let mut stopped_at = None;
+    let measured_clock = cfg.faults.clock == ControllerClock::Measured;
+    let mut sup = SupervisionLog { steps: Vec::with_capacity(if opts.record && measured_clock { steps } else { 0 }), ..SupervisionLog::default() };
 
     plant.reset(&(r0.q + V7::repeat(cfg.initial_offset_rad)), &r0.qd);
     sensor.reset();
@@ -201,24 +242,85 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
     let mut fault = None;
     let dt = cfg.sample_period_s;
     let delay = cfg.timing.actuation_delay_samples;
-    let mut pending: VecDeque<V7> = (0..delay).map(|_| V7::zeros()).collect();
+    let tau_max = V7::from_fn(|i, _| nominal_model.limits()[i].tau_max);
+    // Commands sent to the drive, newest last: enough for the delay and a comm-delay spike.
+    let history_len = delay + if faults.is_some() { crate::faults::MAX_COMM_DELAY_SAMPLES } else { 0 } + 1;
+    let mut history: VecDeque<V7> = VecDeque::with_capacity(history_len + 1);
     let mut jitter_rng = ChaCha8Rng::seed_from_u64(seeds.timing);
     let mut jitter_prev = 0.0;
+    let mut late_prev = 0.0;
+    // Time since the controller's previous call (the measured clock), s.
+    let mut elapsed = dt;
+    // The plant period before the current sample (the sensor's interval with faults), s.
+    let mut last_period = dt;
+    let mut held: (V7, [V7; 8]) = (V7::zeros(), [V7::zeros(); 8]);
+    let mut latched_since: Option<u64> = None;
+    // The operator's last reset: (time s, measured position rad).
+    let mut reentry: Option<(f64, V7)> = None;
     for k in 0..steps {
         let t = k as f64 * dt;
+        let kk = k as u64;
+        if let Some(f) = &mut faults {
+            for inj in f.begin(kk) {
+                sup.counts.injected += 1;
+                sup.log(t, LogWhat::Injected(inj));
+            }
+        }
         let (q, qd) = plant.state();
         let (q_enc, qd_enc) = plant.encoder_state();
-        let meas = sensor.measure(&q_enc, &qd_enc);
-        let reference = task.reference(t);
-        let (tau, terms) = match ctl.step(&meas, &reference, dt) {
-            Ok(o) => (o.tau, o.terms()),
-            Err(e) => {
-                if fault.is_none() {
-                    fault = Some((t, e.fault.to_string()));
-                }
-                (e.tau, [V7::zeros(); 8])
-            }
+        let q_read = match &mut faults {
+            None => q_enc,
+            Some(f) => f.encoder(kk, &q_enc),
         };
+        let meas = if measured_clock { sensor.measure_after(&q_read, &qd_enc, last_period) } else { sensor.measure(&q_read, &qd_enc) };
+        let meas = match &mut faults {
+            None => meas,
+            Some(f) => f.measurement(kk, meas),
+        };
+        let reference = match (&reentry, &cfg.faults.operator) {
+            (Some((t_r, q_r)), Some(op)) => op.reentry(&task.reference(t), q_r, t - t_r),
+            _ => task.reference(t),
+        };
+        let called = faults.as_ref().is_none_or(|f| f.controller_called(kk));
+        let ctl_dt = if measured_clock { elapsed } else { dt };
+        let (mut event, mut latched) = (None, None);
+        let (tau, terms) = if called {
+            sup.counts.calls += 1;
+            match ctl.step(&meas, &reference, ctl_dt) {
+                Ok(o) => {
+                    event = o.event;
+                    (o.tau, o.terms())
+                }
+                Err(e) => {
+                    if fault.is_none() {
+                        fault = Some((t, e.fault.to_string()));
+                    }
+                    latched = Some(e.fault);
+                    (e.tau, [V7::zeros(); 8])
+                }
+            }
+        } else {
+            // A missed cycle: the drive holds the last command.
+            sup.counts.missed_calls += 1;
+            held
+        };
+        held = (tau, terms);
+        if let Some(f) = &event {
+            sup.count_event(f);
+            sup.log(t, LogWhat::Event(*f));
+        }
+        match (latched, called) {
+            (Some(f), _) => {
+                sup.counts.latched_steps += 1;
+                if latched_since.is_none() {
+                    latched_since = Some(kk);
+                    sup.counts.latches += 1;
+                    sup.log(t, LogWhat::Latched(f));
+                }
+            }
+            (None, true) => latched_since = None,
+            (None, false) => {}
+        }
         let tau_ex = plant.applied().disturbance;
         let x = if q.iter().all(|v| v.is_finite()) {
             forward_kinematics(&nominal_model, &mut ws, &q);
@@ -232,20 +334,41 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
         if opts.record {
             rec.push(&sample);
         }
+        // The operator: reset a latched controller once the faults are over (module faults).
+        let reset = match (&faults, latched_since) {
+            (Some(f), Some(k0)) => f.reset_due(kk, k0),
+            _ => false,
+        };
+        if reset {
+            ctl.reset();
+            reentry = Some((t, meas.q));
+            latched_since = None;
+            sup.counts.resets += 1;
+            sup.log(t, LogWhat::Reset);
+        }
+        // Actuation delay: the torque computed now takes effect `delay` periods later (and
+        // `extra` more in a comm-delay spike); zero before the first.
+        history.push_back(tau);
+        if history.len() > history_len {
+            history.pop_front();
+        }
+        let d = delay + faults.as_ref().map_or(0, |f| f.extra_delay(kk));
+        let cmd = if history.len() > d { history[history.len() - 1 - d] } else { V7::zeros() };
+        let applied = match &faults {
+            None => cmd,
+            Some(f) => f.amplifier(kk, &cmd, &tau_max),
+        };
+        if opts.record && measured_clock {
+            let injected = faults.as_ref().map_or(0, |f| f.active_mask(kk));
+            sup.steps.push(StepStatus { t_real_s: t + jitter_prev + late_prev, dt_s: ctl_dt, called, event, latched, reset, drive_command: applied, injected });
+        }
         let observer_stop = opts.observer.as_mut().is_some_and(|f| f(&sample).is_break());
         if observer_stop || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             stopped_at = Some(t);
             break;
         }
-        // Actuation delay: the torque computed now takes effect `delay` periods later.
-        let applied = if delay == 0 {
-            tau
-        } else {
-            pending.push_back(tau);
-            pending.pop_front().unwrap_or_else(V7::zeros)
-        };
         // Jitter: the next sample instant is `(k+1) t_s + j_{k+1}`.
-        let period = if cfg.timing.jitter_s > 0.0 {
+        let mut period = if cfg.timing.jitter_s > 0.0 {
             let j = jitter_rng.random_range(-cfg.timing.jitter_s..=cfg.timing.jitter_s);
             let p = dt + j - jitter_prev;
             jitter_prev = j;
@@ -253,10 +376,25 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
         } else {
             dt
         };
+        if let Some(f) = &mut faults {
+            let late = f.instant_offset(kk + 1);
+            if late != 0.0 || late_prev != 0.0 {
+                period += late - late_prev;
+            }
+            late_prev = late;
+            if let Some(cell) = &link_cell {
+                cell.set(f.link(kk));
+            }
+            f.end(kk);
+        }
         plant.step(&applied, period);
+        elapsed = if called { period } else { elapsed + period };
+        last_period = period;
     }
-    let metrics = Metrics::of_recording(&rec, &std::array::from_fn(|i| nominal_model.limits()[i].tau_max), 0.0);
-    Ok(RunResult { recording: rec, metrics, fault, stopped_at })
+    // Cancelled: no metrics (`t_from = +∞` takes no sample; `RunOptions::cancel`).
+    let abandoned = stopped_at.is_some() && opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    let metrics = Metrics::of_recording(&rec, &std::array::from_fn(|i| nominal_model.limits()[i].tau_max), if abandoned { f64::INFINITY } else { 0.0 });
+    Ok(RunResult { recording: rec, metrics, fault, stopped_at, supervision: sup })
 }
 
 /// The metadata [`run_with`] records for `cfg` on `task` ([`Recording::metadata`], the
@@ -279,6 +417,9 @@ pub fn run_metadata(cfg: &RunConfig, task: &dyn Trajectory<N>) -> RunMetadata {
     extra.insert("jitter_s".into(), json!(cfg.timing.jitter_s));
     extra.insert("initial_offset_rad".into(), json!(cfg.initial_offset_rad));
     extra.insert("parameter_error".into(), json!({"mass_rel": truth.error.mass_rel, "com_abs_m": truth.error.com_abs_m, "inertia_rel": truth.error.inertia_rel}));
+    if cfg.faults != crate::FaultConfig::none() {
+        extra.insert("faults".into(), serde_json::to_value(cfg.faults).unwrap_or_else(|e| json!(e.to_string())));
+    }
     RunMetadata {
         controller: cfg.controller.name().into(),
         gains: cfg.controller.gains_json(),

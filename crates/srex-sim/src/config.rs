@@ -337,7 +337,7 @@ pub const SREX_SUBSTEPS: usize = 25;
 pub const MAX_DRIVE_SUBSTEP_S: f64 = 1e-4;
 
 /// The seeds of one run's random parts, derived from [`RunConfig::seed`] (SplitMix64 streams
-/// 1–6), so one master seed fixes the whole run.
+/// 1–7), so one master seed fixes the whole run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RunSeeds {
     /// Parameter error of the true model ([`crate::ParameterError::apply`]).
@@ -352,6 +352,9 @@ pub struct RunSeeds {
     pub human: u64,
     /// Sample-instant jitter ([`Timing`]).
     pub timing: u64,
+    /// Injected faults: the random schedule, velocity-noise bursts, late-cycle jitter
+    /// ([`crate::FaultConfig`]).
+    pub faults: u64,
 }
 
 fn derive_seed(seed: u64, stream: u64) -> u64 {
@@ -413,6 +416,14 @@ pub struct RunConfig {
     /// The velocity estimator the TDE pairs its command with (mstfl-core's
     /// `Config::tde_velocity`). Default [`TdeVelocity::Sampled`] (eq. 17 as printed).
     pub tde_velocity: TdeVelocity,
+    /// Build the controller as for a robot (default `false`): `false` runs the control law as
+    /// published ([`mstfl_core::Config::law_only`]: no torque-rate limit, no supervision over
+    /// time; the paper reproduction and the `srex` table); `true` runs
+    /// [`srex_model::deployment_config`] of the nominal model (torque-rate limit 1000 N·m/s from
+    /// zero torque, `qd_max` 1.5× the joints' rated speed, the `dt` window at
+    /// `sample_period_s`, 20 events in a row latch, 0.35 rad following-error limit,
+    /// gravity-holding safe torque), with this configuration's TDE settings.
+    pub deployment: bool,
     /// Control period `t_s`, s, in `(0, MAX_SAMPLE_PERIOD_S]`. Default
     /// [`PAPER_SAMPLE_PERIOD_S`] (1.25 ms). The controller steps, the sensor samples and the
     /// plant holds the torque at this period.
@@ -422,6 +433,9 @@ pub struct RunConfig {
     /// Master seed: parameter error, disturbance and sensor noise derive from it
     /// ([`RunConfig::seeds`]).
     pub seed: u64,
+    /// Faults injected into the closed loop ([`crate::FaultConfig`]; `srex_sim::faults`
+    /// module docs). Default none: the run is the fault-free one, bit for bit.
+    pub faults: crate::FaultConfig,
 }
 
 impl RunConfig {
@@ -445,9 +459,11 @@ impl RunConfig {
             tde_cutoff_hz: 0.0,
             tde_delay_samples: 0,
             tde_velocity: TdeVelocity::Sampled,
+            deployment: false,
             sample_period_s: PAPER_SAMPLE_PERIOD_S,
             duration_s: None,
             seed,
+            faults: crate::FaultConfig::none(),
         }
     }
 
@@ -514,6 +530,7 @@ impl RunConfig {
             drive: derive_seed(self.seed, 4),
             human: derive_seed(self.seed, 5),
             timing: derive_seed(self.seed, 6),
+            faults: derive_seed(self.seed, 7),
         }
     }
 
@@ -571,6 +588,7 @@ impl RunConfig {
             in_range("duration_s", d, 0.0, f64::MAX)?;
             self.steps_for(d)?;
         }
+        self.faults.validate(self.drive.is_some(), self.sensor.counts_per_rev).map_err(|e| e.within("faults"))?;
         Ok(())
     }
 }

@@ -216,7 +216,7 @@ impl PyRunResult {
     /// written to a hidden temporary beside it, synced, then renamed). Returns the number of
     /// messages written. Raises LogError (an OSError) naming the file.
     #[pyo3(signature = (path, *, decimate=1, compression=Some("zstd")))]
-    fn save_mcap(&self, py: Python<'_>, path: std::path::PathBuf, decimate: usize, compression: Option<&str>) -> PyResult<u64> {
+    fn save_mcap(&self, py: Python<'_>, path: std::path::PathBuf, #[pyo3(from_py_with = crate::ints::decimate)] decimate: usize, compression: Option<&str>) -> PyResult<u64> {
         let compression = match compression {
             None => None,
             Some("zstd") => Some(mcap::Compression::Zstd),
