@@ -23,12 +23,11 @@ pub struct FaultsArgs {
     threads: Option<usize>,
 }
 
-/// Writes `bytes` to `path` through a temporary name in the same directory, so a file under
-/// the final name is always complete.
+/// Writes `bytes` to `path` atomically (srex-report `atomic`: a hidden temporary in the same
+/// directory, `fsync`, rename), so a file under the final name is always complete; the error
+/// names the file and the operation.
 pub fn write_whole(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).map_err(|e| format!("{}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+    srex_report::atomic::write_atomic(path, |f| std::io::Write::write_all(f, bytes)).map_err(|e| e.to_string())
 }
 
 /// Runs the command.
@@ -51,7 +50,7 @@ pub fn run(a: &FaultsArgs) -> Result<(), String> {
     })
     .map_err(|e| format!("invalid configuration: {e}"))?;
     bar.finish_and_clear();
-    let json = serde_json::to_string_pretty(&c).map_err(|e| format!("results to JSON: {e}"))?;
+    let json = srex_report::json::to_string_pretty(&c).map_err(|e| format!("results to JSON: {e}"))?;
     let md = table(&c);
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
@@ -59,9 +58,9 @@ pub fn run(a: &FaultsArgs) -> Result<(), String> {
         write_whole(&dir.join("faults.json"), json.as_bytes())?;
     }
     if a.json {
-        println!("{json}");
+        crate::print_stdout(&format!("{json}\n"))?;
     } else {
-        print!("{md}");
+        crate::print_stdout(&md)?;
     }
     eprintln!("{} runs in {:.1} s", run_count(&opts), t0.elapsed().as_secs_f64());
     Ok(())

@@ -2,7 +2,9 @@
 
 mod check;
 mod faults;
+mod outputs;
 mod reproduce;
+mod signals;
 mod simulate;
 mod soak;
 
@@ -48,18 +50,26 @@ fn main() -> ExitCode {
         }
     };
     let result = match &cli.command {
-        Command::CheckGains(a) => check::run(a),
-        Command::Reproduce(a) => reproduce::run(a),
-        Command::Simulate(a) => simulate::run_simulate(a),
-        Command::ExportUrdf(a) => simulate::run_export(a),
-        Command::Faults(a) => faults::run(a),
-        Command::Soak(a) => soak::run(a),
+        Command::CheckGains(a) => check::run(a).map(|()| ExitCode::SUCCESS),
+        Command::Reproduce(a) => signals::Signals::install().and_then(|s| reproduce::run(a, &s)),
+        Command::Simulate(a) => signals::Signals::install().and_then(|s| simulate::run_simulate(a, &s)),
+        Command::ExportUrdf(a) => simulate::run_export(a).map(|()| ExitCode::SUCCESS),
+        Command::Faults(a) => faults::run(a).map(|()| ExitCode::SUCCESS),
+        Command::Soak(a) => soak::run(a).map(|()| ExitCode::SUCCESS),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(msg) => {
             eprintln!("error: {msg}");
             ExitCode::FAILURE
         }
     }
+}
+
+/// Writes `text` to standard output; a failure (a full disk, a closed pipe) is an error
+/// naming standard output instead of a panic.
+pub fn print_stdout(text: &str) -> Result<(), String> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes()).and_then(|()| out.flush()).map_err(|e| format!("writing standard output: {e}"))
 }

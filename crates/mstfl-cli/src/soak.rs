@@ -30,7 +30,7 @@ pub fn run(a: &SoakArgs) -> Result<(), String> {
     let opts = SoakOptions { duration_s: a.duration_s, seed: a.seed, mean_interval_s: a.mean_interval_s, ..Default::default() };
     let mut progress = |t: f64| eprintln!("soak: {t:.0} s of {} s simulated", a.duration_s);
     let r = soak(&opts, &mut progress).map_err(|e| format!("invalid configuration: {e}"))?;
-    let json = serde_json::to_string_pretty(&r).map_err(|e| format!("report to JSON: {e}"))?;
+    let json = srex_report::json::to_string_pretty(&r).map_err(|e| format!("report to JSON: {e}"))?;
     let md = report(&r);
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
@@ -38,9 +38,9 @@ pub fn run(a: &SoakArgs) -> Result<(), String> {
         crate::faults::write_whole(&dir.join("soak.json"), json.as_bytes())?;
     }
     if a.json {
-        println!("{json}");
+        crate::print_stdout(&format!("{json}\n"))?;
     } else {
-        print!("{md}");
+        crate::print_stdout(&md)?;
     }
     if r.non_finite_samples > 0 {
         return Err(format!("soak failed: {} samples with a non-finite value (first at {:?} s)", r.non_finite_samples, r.first_non_finite_s));
