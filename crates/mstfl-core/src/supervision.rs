@@ -29,16 +29,16 @@ use crate::math::c;
 use crate::{Fault, FaultKind, GainError, Signal};
 use nalgebra::{RealField, SVector};
 
-/// Settings of the input supervision (module docs). Units in brackets; defaults in the table
+/// Settings of the input supervision (module docs). Units with each field; defaults in the table
 /// of [`Supervision::default`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Supervision<T: RealField + Copy> {
-    /// Nominal control period `P` [s]; default [`crate::PAPER_SAMPLE_PERIOD_S`] (1.25 ms).
+    /// Nominal control period `P`, s; default [`crate::PAPER_SAMPLE_PERIOD_S`] (1.25 ms).
     pub period_s: T,
     /// Accepted `dt` relative to `P`, `[lo, hi]` [–]; default `[0.5, 2.0]`: one missed cycle
     /// (`dt = 2P`) is still in the window, two are not. `[0, +∞]` disables the window.
     pub dt_window: [T; 2],
-    /// Position change allowed on top of `q̇_max·Δt` between accepted samples [rad]; default
+    /// Position change allowed on top of `q̇_max·Δt` between accepted samples, rad; default
     /// 0.01 rad (0.57°: above an encoder quantum and noise, below a count jump of interest).
     /// `+∞` disables the jump check.
     pub jump_margin_rad: T,
@@ -46,7 +46,7 @@ pub struct Supervision<T: RealField + Copy> {
     /// speed above this [rad/s]; default 1e-3 rad/s. At rest a repeated frame is legitimate
     /// (and harmless). `+∞` disables the check.
     pub stale_velocity_rad_s: T,
-    /// Largest tracking error `|q − q_d|` per joint before the controller latches [rad];
+    /// Largest tracking error `|q − q_d|` per joint before the controller latches, rad;
     /// default `+∞` (off: the library does not know the task); [`crate::Config::deployment`]
     /// sets 0.35 rad (20°).
     pub max_following_error_rad: T,
@@ -126,7 +126,7 @@ pub(crate) enum Verdict {
 /// The supervision's state (cleared by the controller's reset).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Monitor<T: RealField + Copy, const N: usize> {
-    /// Time since the last accepted sample, excluding the current one [s].
+    /// Time since the last accepted sample, excluding the current one, s.
     pub pending_dt: T,
     /// Events in a row.
     pub events: u16,
