@@ -27,6 +27,16 @@ FIRE_AFTER_S = 1.5  # the signal comes well into the run (the stop must not grow
 pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGINT") or sys.platform == "win32", reason="POSIX signals")
 
 
+@pytest.fixture(autouse=True)
+def python_ctrl_c_handler():
+    """Python's own Ctrl-C handler, as in any interactive session. A process started in the
+    background by a non-interactive shell (a CI job) inherits SIGINT *ignored*, and Python then
+    installs no handler: SIGINT would do nothing at all, with or without this library."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def long_cfg():
     return mstfl.RunConfig().replace(duration_s=SIMULATED_S)
 
@@ -138,8 +148,9 @@ def test_a_handler_that_returns_lets_the_run_finish_whole():
 
 
 CHILD = r"""
-import sys, time
+import signal, sys, time
 import mstfl
+signal.signal(signal.SIGINT, signal.default_int_handler)  # see python_ctrl_c_handler
 cfg = mstfl.RunConfig().replace(duration_s=float(sys.argv[2]))
 print("ready", flush=True)
 try:
