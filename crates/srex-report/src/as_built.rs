@@ -582,8 +582,7 @@ pub const RECOMMENDED_FAMILY: &str = "MSTFLTDC recommended";
 /// or a directory under it; every file is written atomically and recorded in `dir`'s
 /// manifest. When `dir` is cancelled, stops before the next file.
 pub fn write_srex_files(rep: &SrexReproduction, dir: &mut crate::run_dir::RunDir, out: &std::path::Path) -> Result<(), crate::reproduce::WriteError> {
-    use crate::plots::{DESIRED, Marker, PALETTE, ScatterGroup, ScatterPoint, robustness_figure_marked, run_figure_jobs, scatter_groups};
-    use crate::{McapOptions, write_csv, write_mcap};
+    use crate::plots::{DESIRED, Marker, PALETTE, ScatterGroup, ScatterPoint, robustness_figure_marked, scatter_groups};
     let fig = out.join("figures");
     dir.create_dir(&fig)?;
     for (i, run) in &rep.runs {
@@ -591,19 +590,10 @@ pub fn write_srex_files(rep: &SrexReproduction, dir: &mut crate::run_dir::RunDir
         let slug: String = r.label.to_lowercase().chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
         let slug = slug.split('_').filter(|s| !s.is_empty()).collect::<Vec<_>>().join("_");
         let stem = format!("srex_{}_{}x_{slug}", r.subject, r.speed);
+        let label = format!("{}, subject {}, srex profile", r.label, r.subject);
+        crate::reproduce::write_run_files(dir, out, &fig, &stem, &label, &run.recording)?;
         if dir.cancelled() {
             return Ok(());
-        }
-        dir.write(&out.join(format!("{stem}.mcap")), |f| write_mcap(&run.recording, f, &McapOptions::default()))?;
-        if dir.cancelled() {
-            return Ok(());
-        }
-        dir.write(&out.join(format!("{stem}.csv")), |f| write_csv(&run.recording, f))?;
-        for (path, render) in run_figure_jobs(&run.recording, &fig, &stem, &format!("{}, subject {}, srex profile", r.label, r.subject)) {
-            if dir.cancelled() {
-                return Ok(());
-            }
-            dir.render(&path, render)?;
         }
     }
     if dir.cancelled() {

@@ -411,6 +411,28 @@ fn highlight(r: &Row, label: &str) -> ScatterPoint {
     ScatterPoint { x: r.metrics.rms_error_rad, y: r.metrics.chattering, label: label.into() }
 }
 
+/// One run's files: `<out>/<stem>.mcap`, `<out>/<stem>.csv` and its figures
+/// `<fig>/<stem>_<figure>.png` titled `label`, each written atomically and recorded in `dir`'s
+/// manifest; returns early (Ok) before the next file when `dir` is cancelled. Shared by the
+/// ideal and the `srex` reproductions.
+pub(crate) fn write_run_files(dir: &mut RunDir, out: &Path, fig: &Path, stem: &str, label: &str, recording: &srex_sim::Recording<7>) -> Result<(), WriteError> {
+    if dir.cancelled() {
+        return Ok(());
+    }
+    dir.write(&out.join(format!("{stem}.mcap")), |f| write_mcap(recording, f, &McapOptions::default()))?;
+    if dir.cancelled() {
+        return Ok(());
+    }
+    dir.write(&out.join(format!("{stem}.csv")), |f| write_csv(recording, f))?;
+    for (path, render) in run_figure_jobs(recording, fig, stem, label) {
+        if dir.cancelled() {
+            return Ok(());
+        }
+        dir.render(&path, render)?;
+    }
+    Ok(())
+}
+
 /// Per-run MCAP and CSV logs `<out>/<stem>.{mcap,csv}` and the figures of every kept run
 /// into `<out>/figures/<stem>_<figure>.png` ([`crate::RUN_FIGURES`] and
 /// [`crate::plots::RUN_FIGURES_EXTRA`]), with `stem = <subject>_<controller>_<gains>`; per subject
@@ -425,20 +447,10 @@ pub fn write_files(rep: &Reproduction, dir: &mut RunDir, out: &Path) -> Result<(
     for (i, run) in &rep.runs {
         let r = &rep.rows[*i];
         let stem = format!("{}_{}_{}", r.subject, r.controller.to_lowercase(), r.gains);
-        if dir.cancelled() {
-            return Ok(());
-        }
-        dir.write(&out.join(format!("{stem}.mcap")), |f| write_mcap(&run.recording, f, &McapOptions::default()))?;
-        if dir.cancelled() {
-            return Ok(());
-        }
-        dir.write(&out.join(format!("{stem}.csv")), |f| write_csv(&run.recording, f))?;
         let label = format!("{} ({}), subject {}", r.controller, r.gains, r.subject);
-        for (path, render) in run_figure_jobs(&run.recording, &fig, &stem, &label) {
-            if dir.cancelled() {
-                return Ok(());
-            }
-            dir.render(&path, render)?;
+        write_run_files(dir, out, &fig, &stem, &label, &run.recording)?;
+        if dir.cancelled() {
+            return Ok(());
         }
     }
     let subjects: Vec<&str> = {
