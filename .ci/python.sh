@@ -34,6 +34,9 @@ stage "pytest python/tests (filterwarnings = error; stubtest, doctests, Pinocchi
 stage "step vs pin.rnea (same run)"
 "$py" python/bench_step.py --number 20000 --repeats 9
 
+stage "sweep executors: local 1/2 threads, Dask LocalCluster, Ray (same run, short mode)"
+timeout 300 "$py" python/bench_sweep.py --runs 24 --duration 1 --repeats 3
+
 stage "notebooks (nbclient, Agg backend, figures to target/py-notebooks)"
 MSTFL_QUICK="${MSTFL_QUICK:-1}" "$py" python/notebooks/run_notebooks.py --out "$root/target/py-notebooks"
 

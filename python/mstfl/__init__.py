@@ -25,7 +25,7 @@ True
 
 from __future__ import annotations
 
-from ._errors import ArrayError, ConcurrentUseError, ConfigError, ControllerFault, GainError, LogError, ModelError, MstflError, UrdfError
+from ._errors import ArrayError, ConcurrentUseError, ConfigError, ControllerFault, GainError, LogError, ModelError, MstflError, SweepDirError, SweepSpecError, UrdfError
 from ._mstfl import (
     JOINT_SIGNALS,
     N,
@@ -104,7 +104,15 @@ from ._mstfl import (
     srex_home,
     tool_jacobian,
     tool_jacobian_dot_qd,
+    SweepDir,
+    SweepPlan,
+    SweepProgress,
+    SweepSpec,
 )
+
+# `mstfl.sweep` is the module mstfl/sweep.py, callable as `mstfl.sweep(spec, out, ...)`.
+from . import sweep
+from .sweep import RayExecutor, read_sweep, read_sweep_table
 
 __version__ = "0.1.0"
 
@@ -119,6 +127,8 @@ __all__ = [
     "UrdfError",
     "LogError",
     "ConcurrentUseError",
+    "SweepSpecError",
+    "SweepDirError",
     # constants
     "N",
     "PAPER_SAMPLE_PERIOD_S",
@@ -201,4 +211,13 @@ __all__ = [
     "simulate",
     "simulate_many",
     "reproduce",
+    # population sweeps
+    "sweep",
+    "read_sweep",
+    "read_sweep_table",
+    "RayExecutor",
+    "SweepSpec",
+    "SweepPlan",
+    "SweepProgress",
+    "SweepDir",
 ]

@@ -9,9 +9,11 @@ so ``except ValueError`` keeps working::
     ├── GainError(MstflError, ValueError)        .parameter, .joint
     ├── ControllerFault(MstflError, ValueError)  .signal, .argument, .joint, .kind, .tau
     ├── ConfigError(MstflError, ValueError)      .field (path in RunConfig, e.g. "sensor.velocity_noise_std")
+    │   └── SweepSpecError(ConfigError)          .field (key path in a sweep specification)
     ├── ModelError(MstflError, ValueError)
     │   └── UrdfError(ModelError)
     ├── LogError(MstflError, OSError)            .filename
+    ├── SweepDirError(MstflError, OSError)       .filename (a sweep's results directory or file)
     └── ConcurrentUseError(MstflError, RuntimeError)  .type_name, .method
 """
 
@@ -19,7 +21,7 @@ from __future__ import annotations
 
 from typing import Any, Optional
 
-__all__ = ["MstflError", "ArrayError", "GainError", "ControllerFault", "ConfigError", "ModelError", "UrdfError", "LogError", "ConcurrentUseError"]
+__all__ = ["MstflError", "ArrayError", "GainError", "ControllerFault", "ConfigError", "ModelError", "UrdfError", "LogError", "ConcurrentUseError", "SweepSpecError", "SweepDirError"]
 
 
 class MstflError(Exception):
@@ -137,3 +139,35 @@ class LogError(MstflError, OSError):
     def __init__(self, message: str, filename: Optional[str] = None) -> None:
         super().__init__(message)
         self.filename = filename
+
+
+class SweepSpecError(ConfigError):
+    """A sweep specification (:func:`mstfl.sweep`) was rejected: TOML/JSON syntax, an unknown
+    key (a typo never silently becomes a default), a bad value, or a run that the simulator's
+    check refuses (every run is checked before any starts).
+
+    Attributes:
+        field: the key's path, e.g. ``"plant_levels.delay_samples"``, ``"controllers[1].law"``,
+            ``"controllers[0].gains.rho"``, ``"run 41: truth.params.subject.mass_kg"``; for a
+            syntax error or an unknown key the location (``"line 3"``, ``"line 1 column 80"``)
+            and the message names the key.
+    """
+
+
+class SweepDirError(MstflError, OSError):
+    """A sweep's results directory cannot be used: it holds another specification's sweep, it
+    is not empty and holds no sweep, a file operation failed, or a part is unreadable, belongs
+    to another specification or repeats a run. An :class:`OSError` (it is about the state of
+    the file system, not a value): ``except OSError`` catches it with the other I/O errors.
+
+    Attributes:
+        filename: the directory or the file.
+    """
+
+    def __init__(self, message: str, filename: Optional[str] = None) -> None:
+        super().__init__(message)
+        self.filename = filename
+
+    def __str__(self) -> str:
+        # OSError's own str() would be "[Errno None] None: '<filename>'" once filename is set.
+        return str(self.args[0]) if self.args else ""

@@ -9,9 +9,11 @@
 //! ├── GainError(MstflError, ValueError)         .parameter, .joint
 //! ├── ControllerFault(MstflError, ValueError)   .signal, .argument, .joint, .kind, .tau
 //! ├── ConfigError(MstflError, ValueError)       .field
+//! │   └── SweepSpecError(ConfigError)           .field (key path of the sweep specification)
 //! ├── ModelError(MstflError, ValueError)
 //! │   └── UrdfError(ModelError)
 //! ├── LogError(MstflError, OSError)             .filename
+//! ├── SweepDirError(MstflError, OSError)        .filename (the results directory or file)
 //! └── ConcurrentUseError(MstflError, RuntimeError)  .type_name, .method
 //! ```
 
@@ -41,6 +43,25 @@ error_class!(urdf_error_class, "UrdfError");
 error_class!(log_error_class, "LogError");
 error_class!(config_error_class, "ConfigError");
 error_class!(concurrent_use_class, "ConcurrentUseError");
+error_class!(sweep_spec_error_class, "SweepSpecError");
+error_class!(sweep_dir_error_class, "SweepDirError");
+
+/// `mstfl.SweepSpecError` (a `ConfigError`) from srex-sweep: `.field` is the key's path.
+pub fn sweep_spec_error(py: Python<'_>, e: &srex_sweep::SpecError) -> PyErr {
+    instantiate(sweep_spec_error_class(py), |c| c.call1((e.to_string(), e.field.clone())))
+}
+
+/// `mstfl.SweepDirError` (an `OSError`) from srex-sweep's results directory: `.filename` is
+/// the directory or the file.
+pub fn sweep_dir_error(py: Python<'_>, e: &srex_sweep::StoreError) -> PyErr {
+    use srex_sweep::StoreError as S;
+    let path = match e {
+        S::File(f) => &f.path,
+        S::Refused { dir, .. } => dir,
+        S::BadPart { path, .. } => path,
+    };
+    instantiate(sweep_dir_error_class(py), |c| c.call1((e.to_string(), path.display().to_string())))
+}
 
 /// `mstfl.ConfigError` from srex-sim's configuration check: `.field` is the field's path.
 pub fn config_error(py: Python<'_>, e: &srex_sim::ConfigError) -> PyErr {

@@ -53,6 +53,13 @@ impl<R> Slot<R> {
 /// (see the module). A panic of the work is resumed on the calling thread (pyo3 raises it as
 /// `PanicException`), as when the work ran on it.
 pub fn run_interruptible<R: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> R + Send) -> PyResult<R> {
+    run_interruptible_with(py, work, |_| Ok(()))
+}
+
+/// [`run_interruptible`] that also calls `tick` on the calling thread, with the GIL, between
+/// two waits (every [`POLL`] at most), e.g. to hand progress to a Python callback. An error of
+/// `tick` (the callback raised) stops the work as a signal does and is returned.
+pub fn run_interruptible_with<R: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> R + Send, mut tick: impl FnMut(Python<'_>) -> PyResult<()>) -> PyResult<R> {
     let cancel = AtomicBool::new(false);
     let slot = Slot { value: Mutex::new(None), ready: Condvar::new() };
     std::thread::scope(|s| {
@@ -63,7 +70,7 @@ pub fn run_interruptible<R: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool)
                 // `put` was the worker's last act: the join (by the scope) is immediate.
                 return Ok(r.unwrap_or_else(|panic| std::panic::resume_unwind(panic)));
             }
-            if let Err(e) = py.check_signals() {
+            if let Err(e) = py.check_signals().and_then(|()| tick(py)) {
                 cancel.store(true, Ordering::Relaxed);
                 // The work stops within one control period; its result (or panic) is dropped
                 // with the slot: the signal's exception is what the caller gets.

@@ -25,6 +25,7 @@ mod interrupt;
 mod ints;
 mod model;
 mod sim;
+mod sweep;
 
 /// `mstfl._mstfl`: the compiled part of the `mstfl` package. Import from `mstfl` instead.
 #[pymodule]
@@ -62,6 +63,8 @@ mod _mstfl {
     use crate::sim::task::{PyJointSineTask, PyTriangleTask};
     #[pymodule_export]
     use crate::sim::{simulate, simulate_many};
+    #[pymodule_export]
+    use crate::sweep::{PySweepDir, PySweepPlan, PySweepProgress, PySweepSpec, sweep_batch, sweep_local};
 
     use pyo3::prelude::*;
 
