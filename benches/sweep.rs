@@ -1,4 +1,5 @@
-//! Sweep throughput: the cost of one sweep run (the whole 20 s triangle, `srex_sweep::run_one`:
+//! Sweep throughput: the cost of one sweep run (20 s of the triangle task: its 15 s lap, then
+//! 5 s holding; 16 000 control periods; `srex_sweep::run_one`:
 //! the run, its metrics, the gain and TDE verdicts, the row) on both plants and both profiles,
 //! and a local sweep of 8 runs on 1 and on 2 threads (the scaling of the rayon pool; parts,
 //! status file and all, into a fresh directory per iteration).
@@ -38,7 +39,7 @@ fn one_run(c: &mut Criterion) {
     let mut g = c.benchmark_group("sweep_run");
     g.sample_size(10).measurement_time(Duration::from_secs(20)).warm_up_time(Duration::from_secs(1));
     for (profile, plant) in [("ideal", "analytic"), ("srex", "analytic"), ("ideal", "rapier"), ("srex", "rapier")] {
-        let plan = match Plan::new(&spec(profile, plant, 1, None)) {
+        let plan = match Plan::new(&spec(profile, plant, 1, Some(20.0))) {
             Ok(p) => p,
             Err(e) => panic!("{e}"),
         };

@@ -4,7 +4,8 @@ figures written to files) and prints the run time of each. Exit status 1 if any 
     python python/notebooks/run_notebooks.py [--out DIR] [--timeout S] [NOTEBOOK ...]
 
 Environment passed to the notebooks: ``MPLBACKEND=Agg``; ``MSTFL_FIGURES`` = ``DIR`` (where
-each notebook saves its figures; default ``target/py-notebooks``); ``MSTFL_QUICK`` (kept as
+each notebook saves its figures; default ``target/py-notebooks``); ``MSTFL_REPO`` (the
+repository root, for files such as ``examples/sweeps/*.toml``); ``MSTFL_QUICK`` (kept as
 given: ``1`` makes the notebooks use shorter runs and coarser grids, as CI does). The
 executed copies (with outputs) are written to ``DIR`` too; the committed notebooks stay
 without outputs.
@@ -34,6 +35,8 @@ def main() -> int:
     out.mkdir(parents=True, exist_ok=True)
     os.environ["MPLBACKEND"] = "Agg"
     os.environ["MSTFL_FIGURES"] = str(out)
+    # Notebooks that read repository files (the sweep specifications) find them here.
+    os.environ["MSTFL_REPO"] = str(here.parent.parent)
     # The kernel must import the installed wheel, not python/mstfl (no compiled extension).
     os.environ.pop("PYTHONPATH", None)
     paths = [Path(p) for p in args.notebooks] or sorted(here.glob("*.ipynb"))
