@@ -150,6 +150,42 @@ law = "TDC"
     // The median man of the default anthropometry.
     let v = g.sample_values(2).unwrap();
     assert!((v.height_m - 1.753).abs() < 1e-12);
+
+    // Every kind of level in a grid: float lists, integer lists, strings and ranges each take
+    // every value, the last varying level fastest (LEVELS order).
+    let mixed = SweepSpec::from_toml(
+        r#"
+seed = 1
+sampling = "grid"
+profile = "srex"
+[population]
+sex = { values = ["female", "male"] }
+height_percentile = 50.0
+bmi_percentile = { values = [5.0, 95.0] }
+[plant_levels]
+disturbance_scale = { values = [0.0, 3.0] }
+delay_samples = { values = [0, 2] }
+[[controllers]]
+name = "a"
+preset = "paper"
+law = "TDC"
+"#,
+    )
+    .unwrap();
+    let m = Plan::new_unchecked(&mixed).unwrap();
+    assert_eq!(m.samples(), 16);
+    let got: Vec<(String, f64, f64, u64)> = (0..16).map(|s| m.sample_values(s).map(|v| (v.sex, v.bmi_percentile, v.disturbance_scale, v.delay_samples)).unwrap()).collect();
+    let mut want = Vec::new();
+    for sex in ["female", "male"] {
+        for bmi in [5.0, 95.0] {
+            for d in [0.0, 3.0] {
+                for delay in [0, 2] {
+                    want.push((sex.to_string(), bmi, d, delay));
+                }
+            }
+        }
+    }
+    assert_eq!(got, want);
 }
 
 /// Bad specifications are errors naming the key.
