@@ -7,6 +7,7 @@ mod reproduce;
 mod signals;
 mod simulate;
 mod soak;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -38,6 +39,10 @@ enum Command {
     Faults(faults::FaultsArgs),
     /// One long closed-loop run with random faults: no NaN, bounded state, flat memory.
     Soak(soak::SoakArgs),
+    /// A population sweep from a specification (subjects, plant levels, controllers): every
+    /// run's metrics and verdicts as Parquet rows in --out, resumable; --replay RUN re-runs
+    /// one run alone with its full outputs.
+    Sweep(sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +61,7 @@ fn main() -> ExitCode {
         Command::ExportUrdf(a) => simulate::run_export(a).map(|()| ExitCode::SUCCESS),
         Command::Faults(a) => faults::run(a).map(|()| ExitCode::SUCCESS),
         Command::Soak(a) => soak::run(a).map(|()| ExitCode::SUCCESS),
+        Command::Sweep(a) => signals::Signals::install().and_then(|s| sweep::run(a, &s)),
     };
     match result {
         Ok(code) => code,

@@ -1,12 +1,14 @@
-//! SIGINT and SIGTERM for the long commands (`reproduce`, `simulate`).
+//! SIGINT and SIGTERM for the long commands (`reproduce`, `simulate`, `sweep`).
 //!
 //! The first SIGINT (Ctrl-C) or SIGTERM sets a flag and nothing else: the runs stop after
 //! their current control period (the cancel flag of `srex_sim::run_with` / `run_many_with`),
 //! the file being written is finished and closed (for `simulate`'s streaming MCAP: the
 //! open chunk and the summary), no new file is started, the manifest is written with status
 //! `interrupted`, and the command exits with `128 + signal`: 130 for SIGINT, 143 for
-//! SIGTERM. A second signal while that happens exits at once with the same code, leaving the
-//! files written so far (complete, under their final names) and possibly no manifest.
+//! SIGTERM (for `sweep`: the rows of the runs already finished are written as a part and
+//! `status.json` says `interrupted`; the same command resumes). A second signal while that
+//! happens exits at once with the same code, leaving the files written so far (complete,
+//! under their final names) and possibly no manifest.
 //!
 //! # Limitations
 //! Off Unix no handler is installed (the default Ctrl-C behaviour applies).

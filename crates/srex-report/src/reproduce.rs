@@ -414,8 +414,8 @@ fn highlight(r: &Row, label: &str) -> ScatterPoint {
 /// One run's files: `<out>/<stem>.mcap`, `<out>/<stem>.csv` and its figures
 /// `<fig>/<stem>_<figure>.png` titled `label`, each written atomically and recorded in `dir`'s
 /// manifest; returns early (Ok) before the next file when `dir` is cancelled. Shared by the
-/// ideal and the `srex` reproductions.
-pub(crate) fn write_run_files(dir: &mut RunDir, out: &Path, fig: &Path, stem: &str, label: &str, recording: &srex_sim::Recording<7>) -> Result<(), WriteError> {
+/// ideal and the `srex` reproductions and `mstfl sweep --replay`.
+pub fn write_run_files(dir: &mut RunDir, out: &Path, fig: &Path, stem: &str, label: &str, recording: &srex_sim::Recording<7>) -> Result<(), WriteError> {
     if dir.cancelled() {
         return Ok(());
     }

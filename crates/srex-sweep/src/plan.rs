@@ -156,6 +156,8 @@ fn level_len<T>(l: &Level<T>, field: &str, grid: bool) -> Result<usize, SpecErro
 fn pick_f64(l: &Level<f64>, u: f64, grid_index: usize) -> f64 {
     match l {
         Level::Fixed(x) => *x,
+        // A grid takes every value once (the grid index); the others map `u` to a value.
+        Level::Values { values } if grid_index != usize::MAX => values[grid_index.min(values.len() - 1)],
         Level::Values { values } => values[((u * values.len() as f64) as usize).min(values.len() - 1)],
         Level::Range { range: [lo, hi], points } => match points {
             Some(n) if grid_index != usize::MAX => lo + (hi - lo) * grid_index as f64 / (*n - 1) as f64,

@@ -175,10 +175,7 @@ pub fn run_one(plan: &Plan, r: usize, cancel: Option<&AtomicBool>, mcap: Option<
             if res.stopped_at.is_some() && cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                 return None;
             }
-            // Metrics over the whole run (the runner's); the verdict excludes the transient.
-            let st = res.stability();
-            verdict_cells(&mut row, "", st.is_stable(), &res.metrics, &st.describe().join("; "), res.fault.as_ref(), gains, tde);
-            metrics_cells(&mut row, &res.metrics);
+            result_cells(&mut row, &res, gains, tde);
         }
         Ok(Err(e)) => {
             let m = nan_metrics();
@@ -193,6 +190,40 @@ pub fn run_one(plan: &Plan, r: usize, cancel: Option<&AtomicBool>, mcap: Option<
         }
     }
     Some(row)
+}
+
+/// The verdict and metric cells of a finished run.
+fn result_cells(row: &mut Row, res: &srex_sim::RunResult, gains: Option<bool>, tde: Option<(f64, bool)>) {
+    // Metrics over the whole run (the runner's); the verdict excludes the transient.
+    let st = res.stability();
+    verdict_cells(row, "", st.is_stable(), &res.metrics, &st.describe().join("; "), res.fault.as_ref(), gains, tde);
+    metrics_cells(row, &res.metrics);
+}
+
+/// Run `r` of `plan` alone, as a sweep runs it (the same configuration, task and options),
+/// keeping its full result: the row a sweep writes for it and the [`srex_sim::RunResult`]
+/// with the recording (for the run's log, CSV and figures). `Ok(None)` when `cancel` stopped
+/// it; an error names the run when `r` is out of range or the run cannot start.
+pub fn replay(plan: &Plan, r: usize, cancel: Option<&AtomicBool>) -> Result<Option<(Row, srex_sim::RunResult)>, SpecError> {
+    if r >= plan.runs() {
+        return Err(SpecError::new("run", format!("{r} is out of range: the sweep has runs 0 ..= {}", plan.runs().saturating_sub(1))));
+    }
+    let spec = plan.run(r)?;
+    let mut row = identity_and_inputs(plan, &spec);
+    let gains = gain_conditions_hold(&plan.setups()[spec.controller], spec.config.sample_period_s);
+    let tde = tde_condition(&spec);
+    // A panic in the simulation (a bug) becomes an error naming the run, as in a sweep.
+    let res = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_with(&spec.config, plan.task(), RunOptions { cancel, ..RunOptions::default() })))
+        .map_err(|p| {
+            let msg = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_else(|| "unknown panic".into());
+            SpecError::new(format!("run {r}"), format!("panic in the simulation: {msg}"))
+        })?
+        .map_err(|e| SpecError::new(format!("run {r}"), e.to_string()))?;
+    if res.stopped_at.is_some() && cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+        return Ok(None);
+    }
+    result_cells(&mut row, &res, gains, tde);
+    Ok(Some((row, res)))
 }
 
 fn run_logged(spec: &RunSpec, plan: &Plan, cancel: Option<&AtomicBool>, mcap: Option<&std::path::Path>) -> Result<srex_sim::RunResult, String> {

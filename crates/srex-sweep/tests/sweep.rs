@@ -150,6 +150,31 @@ law = "TDC"
     // The median man of the default anthropometry.
     let v = g.sample_values(2).unwrap();
     assert!((v.height_m - 1.753).abs() < 1e-12);
+
+    // A grid over lists of floats takes every value once too (the float levels of the
+    // population study: BMI percentiles and disturbance scales).
+    let floats = SweepSpec::from_toml(
+        r#"
+seed = 1
+sampling = "grid"
+profile = "ideal"
+[population]
+sex = "female"
+height_percentile = 50.0
+bmi_percentile = { values = [5.0, 50.0, 95.0] }
+[plant_levels]
+disturbance_scale = { values = [0.0, 3.0] }
+[[controllers]]
+name = "a"
+preset = "paper"
+law = "TDC"
+"#,
+    )
+    .unwrap();
+    let f = Plan::new(&floats).unwrap();
+    assert_eq!(f.runs(), 6);
+    let got: Vec<(f64, f64)> = (0..6).map(|s| f.sample_values(s).map(|v| (v.bmi_percentile, v.disturbance_scale)).unwrap()).collect();
+    assert_eq!(got, vec![(5.0, 0.0), (5.0, 3.0), (50.0, 0.0), (50.0, 3.0), (95.0, 0.0), (95.0, 3.0)]);
 }
 
 /// Bad specifications are errors naming the key.
@@ -293,4 +318,22 @@ fn verdicts_follow_the_checkers() {
     let p = Plan::new(&delayed).unwrap();
     let (r, ok) = tde_condition(&p.run(0).unwrap()).unwrap();
     assert!(!ok && r >= 1.0, "{r}");
+}
+
+/// A run replayed alone gives the row the sweep computes for it, bit for bit, and its
+/// recording; out-of-range runs are errors naming the range.
+#[test]
+fn replay_gives_the_sweep_row_and_the_recording() {
+    let spec = SweepSpec::from_toml(SMALL).unwrap();
+    let plan = Plan::new(&spec).unwrap();
+    let rows = run_batch(&plan, &[7], None);
+    let (row, res) = replay(&plan, 7, None).unwrap().unwrap();
+    assert!(same_rows(std::slice::from_ref(&row), &rows));
+    assert_eq!(res.recording.len(), plan.run(7).unwrap().config.steps_for(0.3).unwrap());
+    assert_eq!(row.get("rms_error_rad"), Some(&Cell::F64(res.metrics.rms_error_rad)));
+    let e = replay(&plan, 12, None).unwrap_err();
+    assert!(e.reason.contains("0 ..= 11"), "{e}");
+    // Cancelled before it starts: nothing.
+    let stop = AtomicBool::new(true);
+    assert!(replay(&plan, 0, Some(&stop)).unwrap().is_none());
 }
