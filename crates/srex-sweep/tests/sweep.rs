@@ -330,3 +330,21 @@ fn verdicts_follow_the_checkers() {
     let (r, ok) = tde_condition(&p.run(0).unwrap()).unwrap();
     assert!(!ok && r >= 1.0, "{r}");
 }
+
+/// A run replayed alone gives the row the sweep computes for it, bit for bit, and its
+/// recording; out-of-range runs are errors naming the range.
+#[test]
+fn replay_gives_the_sweep_row_and_the_recording() {
+    let spec = SweepSpec::from_toml(SMALL).unwrap();
+    let plan = Plan::new(&spec).unwrap();
+    let rows = run_batch(&plan, &[7], None);
+    let (row, res) = replay(&plan, 7, None).unwrap().unwrap();
+    assert!(same_rows(std::slice::from_ref(&row), &rows));
+    assert_eq!(res.recording.len(), plan.run(7).unwrap().config.steps_for(0.3).unwrap());
+    assert_eq!(row.get("rms_error_rad"), Some(&Cell::F64(res.metrics.rms_error_rad)));
+    let e = replay(&plan, 12, None).unwrap_err();
+    assert!(e.reason.contains("0 ..= 11"), "{e}");
+    // Cancelled before it starts: nothing.
+    let stop = AtomicBool::new(true);
+    assert!(replay(&plan, 0, Some(&stop)).unwrap().is_none());
+}
