@@ -36,7 +36,7 @@ def main() -> int:
     os.environ["MPLBACKEND"] = "Agg"
     os.environ["MSTFL_FIGURES"] = str(out)
     # Notebooks that read repository files (the sweep specifications) find them here.
-    os.environ["MSTFL_REPO"] = str(here.parent.parent)
+    os.environ.setdefault("MSTFL_REPO", str(here.parent.parent))
     # The kernel must import the installed wheel, not python/mstfl (no compiled extension).
     os.environ.pop("PYTHONPATH", None)
     paths = [Path(p) for p in args.notebooks] or sorted(here.glob("*.ipynb"))
