@@ -370,9 +370,9 @@ fn every_example_specification_resolves_and_documents_every_line() {
     for v in seen {
         assert!([5.0, 50.0, 95.0].contains(&f64::from_bits(v.1)) && v.2 <= 3 && [0.0, 1.0, 3.0].contains(&f64::from_bits(v.3)), "{v:?}");
     }
-    // The quick try: 1 s runs, the same controllers.
+    // The quick try: 3 s runs (the verdicts need samples after the 1 s transient), the same controllers.
     let (quick, quick_plan) = &plans["quick.toml"];
-    assert_eq!((quick.profile.as_str(), quick.plant.as_str(), quick.duration_s), ("srex", "analytic", Some(1.0)));
+    assert_eq!((quick.profile.as_str(), quick.plant.as_str(), quick.duration_s), ("srex", "analytic", Some(3.0)));
     assert_eq!(quick.controllers, spec.controllers);
     assert!(quick_plan.runs() < plan.runs());
 }
