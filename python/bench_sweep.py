@@ -25,6 +25,9 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional
 
+# Import the installed wheel, not python/mstfl beside this script (it has no compiled extension).
+sys.path = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
+
 
 def spec(runs: int, duration_s: float) -> Dict[str, Any]:
     return {
