@@ -185,7 +185,7 @@ fn controller(a: &SimulateArgs) -> Result<ControllerSpec, String> {
     })
 }
 
-/// Builds the run configuration from the arguments (parsed, not validated: [`run`] validates).
+/// Builds the run configuration from the arguments (parsed, not validated: [`run_simulate`] validates).
 pub fn config(a: &SimulateArgs) -> Result<RunConfig, String> {
     let spec = controller(a)?;
     let subject = parse_subject(&a.subject)?;

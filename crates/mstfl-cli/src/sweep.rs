@@ -130,10 +130,25 @@ fn label(spec: &SweepSpec) -> String {
     if spec.name.is_empty() { "sweep".into() } else { format!("sweep {:?}", spec.name) }
 }
 
+/// A warning when the runs end before srex-sim's transient: the verdicts after it (`stable`,
+/// `within_3deg`) then have no samples (the `*_steady` metrics are NaN).
+fn short_run_warning(spec: &SweepSpec, plan: &Plan) -> Option<String> {
+    let run_s = spec.duration_s.unwrap_or_else(|| plan.task().duration());
+    (run_s <= srex_sim::TRANSIENT_S).then(|| {
+        format!(
+            "warning: the runs last {run_s} s, not more than the {} s transient the verdicts exclude: `stable` and `within_3deg` judge no samples (the *_steady metrics are NaN)",
+            srex_sim::TRANSIENT_S
+        )
+    })
+}
+
 fn dry_run(path: &Path, spec: &SweepSpec, plan: &Plan) -> Result<(), String> {
     use std::fmt::Write as _;
     let task_s = plan.task().duration();
     let run_s = spec.duration_s.unwrap_or(task_s);
+    if let Some(w) = short_run_warning(spec, plan) {
+        eprintln!("{w}");
+    }
     let c = spec.controllers.len();
     let mut s = String::new();
     let _ = writeln!(s, "{} ({}): seed {}, {} sampling, profile {}, plant {}, task speed {}, {} s per run", label(spec), path.display(), spec.seed, format!("{:?}", spec.sampling).to_lowercase(), spec.profile, spec.plant, spec.speed, run_s);
@@ -208,6 +223,9 @@ fn sweep(a: &SweepArgs, spec: &SweepSpec, plan: &Plan, out: &Path, signals: &Sig
     let (total, resumed) = (dir.total(), dir.resumed());
     let resuming = if resumed > 0 { format!(", resuming: {resumed} already done") } else { String::new() };
     eprintln!("{}: {total} runs ({} samples × {} controllers){resuming}, {threads} thread{}, into {}", label(spec), plan.samples(), spec.controllers.len(), if threads == 1 { "" } else { "s" }, out.display());
+    if let Some(w) = short_run_warning(spec, plan) {
+        eprintln!("{w}");
+    }
     let reporter = Reporter::new(total, resumed, !a.no_progress && std::io::stderr().is_terminal());
     let progress = |p: &Progress| reporter.update(p);
     let flag = signals.flag();

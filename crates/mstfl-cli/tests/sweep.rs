@@ -128,6 +128,8 @@ fn a_small_sweep_completes_resumes_to_nothing_and_refuses_another_spec() {
     let (code, stdout, stderr) = mstfl(&args);
     assert_eq!(code, 0, "{stdout}\n{stderr}");
     assert!(stdout.contains("complete: 8 of 8 runs done (4 samples × 2 controllers)"), "{stdout}");
+    // 0.3 s runs end inside srex-sim's transient: the verdicts after it judge nothing.
+    assert!(srex_sim::TRANSIENT_S >= 0.3 && stderr.contains("warning: the runs last 0.3 s"), "{stderr}");
     assert!(stdout.contains(&format!("pandas.read_parquet(\"{}\")", s(&out.join("parts")))), "{stdout}");
     assert!(!stdout.contains("resumed"), "{stdout}");
     assert_eq!(status(&out)["status"], "complete");
@@ -372,7 +374,9 @@ fn every_example_specification_resolves_and_documents_every_line() {
     }
     // The quick try: 1 s runs, the same controllers.
     let (quick, quick_plan) = &plans["quick.toml"];
-    assert_eq!((quick.profile.as_str(), quick.plant.as_str(), quick.duration_s), ("srex", "analytic", Some(1.0)));
+    assert_eq!((quick.profile.as_str(), quick.plant.as_str()), ("srex", "analytic"));
+    // Long enough that the verdicts after srex-sim's transient have samples to judge.
+    assert!(quick.duration_s.is_some_and(|d| d >= srex_sim::TRANSIENT_S + 1.0), "{:?}", quick.duration_s);
     assert_eq!(quick.controllers, spec.controllers);
     assert!(quick_plan.runs() < plan.runs());
 }
@@ -397,4 +401,5 @@ fn dry_run_lists_the_plan_and_runs_nothing() {
     assert_eq!(r1[1], "0");
     assert_eq!((r3[1].as_str(), r3[7].as_str(), r3[8].as_str()), ("1", "1", "0"));
     assert!(!out.exists(), "a dry run writes nothing");
+    assert!(!stderr.contains("warning"), "the whole task is longer than the transient: {stderr}");
 }
