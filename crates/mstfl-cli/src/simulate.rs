@@ -213,15 +213,8 @@ pub fn config(a: &SimulateArgs) -> Result<RunConfig, String> {
             n => n,
         },
     };
-    cfg.disturbance.sine_amplitude *= a.disturbance;
-    cfg.disturbance.step_amplitude *= a.disturbance;
-    cfg.friction.viscous *= a.friction;
-    cfg.friction.coulomb *= a.friction;
-    if let Some(d) = &mut cfg.drive {
-        d.friction.breakaway *= a.friction;
-        d.friction.coulomb *= a.friction;
-        d.friction.viscous *= a.friction;
-    }
+    cfg.scale_disturbance(a.disturbance);
+    cfg.scale_friction(a.friction);
     cfg.truth.error = ParameterError { mass_rel: a.mass_error, inertia_rel: a.mass_error, ..ParameterError::default() };
     cfg.sensor = SensorConfig {
         counts_per_rev: a.encoder_counts.unwrap_or(cfg.sensor.counts_per_rev),

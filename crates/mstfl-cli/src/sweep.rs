@@ -130,14 +130,17 @@ fn label(spec: &SweepSpec) -> String {
     if spec.name.is_empty() { "sweep".into() } else { format!("sweep {:?}", spec.name) }
 }
 
-/// A warning when the runs end before srex-sim's transient: the verdicts after it (`stable`,
-/// `within_3deg`) then have no samples (the `*_steady` metrics are NaN).
+/// A warning when the runs are too short for srex-sim's verdicts: fewer than
+/// `LIMIT_CYCLE_MIN_WINDOW_S` of samples after the `TRANSIENT_S` transient, so every run is
+/// "not judged" (`stable` false, instability `too_short`) and `within_3deg` judges nothing.
 fn short_run_warning(spec: &SweepSpec, plan: &Plan) -> Option<String> {
     let run_s = spec.duration_s.unwrap_or_else(|| plan.task().duration());
-    (run_s <= srex_sim::TRANSIENT_S).then(|| {
+    let needed_s = srex_sim::TRANSIENT_S + srex_sim::LIMIT_CYCLE_MIN_WINDOW_S;
+    (run_s < needed_s).then(|| {
         format!(
-            "warning: the runs last {run_s} s, not more than the {} s transient the verdicts exclude: `stable` and `within_3deg` judge no samples (the *_steady metrics are NaN)",
-            srex_sim::TRANSIENT_S
+            "warning: the runs last {run_s} s, less than the {needed_s} s the verdicts need ({} s transient, then {} s to judge): every run will be `not judged` (stable = false, instability too_short)",
+            srex_sim::TRANSIENT_S,
+            srex_sim::LIMIT_CYCLE_MIN_WINDOW_S
         )
     })
 }

@@ -27,7 +27,12 @@ fn srex_profile_runs_and_prints_the_usual_json() {
         assert!(srex.get(k).is_some(), "--profile srex --json lacks {k:?}: {srex}");
     }
     assert_eq!(srex["controller"], "MSTFLTDC");
-    assert_eq!(srex["stable"], true, "{srex}");
+    // 0.3 s ends inside the 1 s transient: the run is not judged, so not called stable.
+    assert_eq!(srex["stable"], false, "{srex}");
+    assert!(srex["unstable_reasons"].to_string().contains("not judged"), "{srex}");
+    // Long enough to judge, the recommended configuration is stable on the srex profile.
+    let judged = json_of(&["simulate", "--profile", "srex", "--plant", "analytic", "--duration", "2.5", "--recommended", "--json"]);
+    assert_eq!(judged["stable"], true, "{judged}");
     assert!(srex["rms_error_rad"].as_f64().is_some_and(f64::is_finite), "{srex}");
     // The profile changes the plant: the 5° start offset alone makes the error larger than
     // the ideal plant's on the same run.

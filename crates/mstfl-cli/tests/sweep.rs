@@ -129,7 +129,7 @@ fn a_small_sweep_completes_resumes_to_nothing_and_refuses_another_spec() {
     assert_eq!(code, 0, "{stdout}\n{stderr}");
     assert!(stdout.contains("complete: 8 of 8 runs done (4 samples × 2 controllers)"), "{stdout}");
     // 0.3 s runs end inside srex-sim's transient: the verdicts after it judge nothing.
-    assert!(srex_sim::TRANSIENT_S >= 0.3 && stderr.contains("warning: the runs last 0.3 s"), "{stderr}");
+    assert!(srex_sim::TRANSIENT_S + srex_sim::LIMIT_CYCLE_MIN_WINDOW_S > 0.3 && stderr.contains("warning: the runs last 0.3 s"), "{stderr}");
     assert!(stdout.contains(&format!("pandas.read_parquet(\"{}\")", s(&out.join("parts")))), "{stdout}");
     assert!(!stdout.contains("resumed"), "{stdout}");
     assert_eq!(status(&out)["status"], "complete");

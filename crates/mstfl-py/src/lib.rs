@@ -70,6 +70,9 @@ mod _mstfl {
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        // The package version: the workspace version (Cargo.toml), which maturin also gives the
+        // wheel (pyproject.toml `dynamic = ["version"]`), so there is one place to change it.
+        m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         m.add("N", crate::convert::N)?;
         m.add("MAX_N", crate::convert::MAX_N)?;
         m.add("PAPER_TABLE_2", srex_report::reproduce::PAPER_TABLE_2.to_vec())?;

@@ -492,6 +492,28 @@ impl RunConfig {
         self.initial_offset_rad = SREX_INITIAL_OFFSET_RAD;
     }
 
+    /// Scales every friction of the plant by `k` (1 = as configured, 0 = none): the link-side
+    /// viscous and Coulomb coefficients and, with a drive train, its breakaway, Coulomb and
+    /// viscous friction. What `mstfl simulate --friction` and a sweep's
+    /// `plant_levels.friction_scale` apply; `validate` checks the result.
+    pub fn scale_friction(&mut self, k: f64) {
+        self.friction.viscous *= k;
+        self.friction.coulomb *= k;
+        if let Some(d) = &mut self.drive {
+            d.friction.breakaway *= k;
+            d.friction.coulomb *= k;
+            d.friction.viscous *= k;
+        }
+    }
+
+    /// Scales the external disturbance's sine and step amplitudes by `k` (1 = as configured,
+    /// 0 = none). What `mstfl simulate --disturbance` and a sweep's
+    /// `plant_levels.disturbance_scale` apply.
+    pub fn scale_disturbance(&mut self, k: f64) {
+        self.disturbance.sine_amplitude *= k;
+        self.disturbance.step_amplitude *= k;
+    }
+
     /// [`RunConfig::paper`] or [`RunConfig::srex`].
     pub fn for_profile(profile: Profile, subject: Subject, controller: ControllerSpec, seed: u64) -> Self {
         match profile {

@@ -41,7 +41,8 @@
 //! ## Limit-cycle detector
 //!
 //! Per joint, over the samples after the transient (at least [`LIMIT_CYCLE_MIN_WINDOW_S`],
-//! otherwise the detector returns amplitude `0` and periodicity `0`: too short to tell):
+//! otherwise the detector returns NaN amplitude, periodicity and period: too short to tell,
+//! and the run is not judged stable, [`Instability::TooShort`]):
 //!
 //! 1. `ẽ_i = e_i − LP₁(e_i)`, `LP₁` the same zero-phase Butterworth as above with cutoff
 //!    [`LIMIT_CYCLE_HIGHPASS_HZ`] = 1 Hz: removes the slow tracking error and drift (the
@@ -64,8 +65,11 @@
 //! [`Stability::assess`] collects every failed condition ([`Instability`]): a controller fault;
 //! a non-finite value; after the transient, RMS error norm `>` [`RMS_ERROR_BOUND_RAD`], max
 //! joint error `>` [`MAX_ERROR_BOUND_RAD`], saturation fraction `>`
-//! [`SATURATION_FRACTION_BOUND`]; a sustained oscillation on some joint. A run is stable when
-//! the list is empty.
+//! [`SATURATION_FRACTION_BOUND`]; a sustained oscillation on some joint; a run too short to
+//! judge (fewer than [`LIMIT_CYCLE_MIN_WINDOW_S`] of samples after the transient, so a run
+//! shorter than `TRANSIENT_S + LIMIT_CYCLE_MIN_WINDOW_S` = 2 s: the error bounds and the
+//! limit-cycle detector would see nothing, and calling such a run stable would call an
+//! unobserved limit cycle stable). A run is stable when the list is empty.
 //!
 //! Definition history: until this version "stable" meant no fault and a finite RMS error and
 //! torque only.
@@ -221,6 +225,37 @@ impl Metrics {
     }
 }
 
+impl Metrics {
+    /// Every metric NaN, with `joints` entries per joint: the row of a run that could not run
+    /// (a sweep's failed run), so that a table of runs keeps one shape.
+    pub fn nan(joints: usize) -> Self {
+        let per_joint = vec![f64::NAN; joints];
+        Self {
+            rms_error_rad: f64::NAN,
+            rms_error_cartesian_m: f64::NAN,
+            max_error_rad: f64::NAN,
+            rms_torque_nm: f64::NAN,
+            chattering: f64::NAN,
+            torque_tv_per_s: f64::NAN,
+            chattering_per_joint_nm: per_joint.clone(),
+            chattering_per_joint_rel: per_joint.clone(),
+            chattering_max_nm: f64::NAN,
+            chattering_max_rel: f64::NAN,
+            torque_tv_per_joint_per_s: per_joint.clone(),
+            saturation_fraction: f64::NAN,
+            saturation_fraction_per_joint: per_joint.clone(),
+            reaching_active_fraction: f64::NAN,
+            settling_time_s: f64::NAN,
+            rms_error_steady_rad: f64::NAN,
+            max_error_steady_rad: f64::NAN,
+            saturation_fraction_steady: f64::NAN,
+            oscillation_amplitude_rad: per_joint.clone(),
+            oscillation_periodicity: per_joint.clone(),
+            oscillation_period_s: per_joint,
+        }
+    }
+}
+
 fn max_or_nan(v: &[f64]) -> f64 {
     if v.is_empty() || v.iter().any(|x| x.is_nan()) { f64::NAN } else { v.iter().copied().fold(f64::NEG_INFINITY, f64::max) }
 }
@@ -271,6 +306,14 @@ pub enum Instability {
         /// Detector periodicity.
         periodicity: f64,
     },
+    /// Fewer than [`LIMIT_CYCLE_MIN_WINDOW_S`] of samples after the transient: the run is too
+    /// short to judge (not reported when a non-finite value already failed it).
+    TooShort {
+        /// The transient that is not judged, s ([`TRANSIENT_S`]).
+        transient_s: f64,
+        /// The window the checks need after it, s ([`LIMIT_CYCLE_MIN_WINDOW_S`]).
+        needed_s: f64,
+    },
 }
 
 impl std::fmt::Display for Instability {
@@ -289,6 +332,9 @@ impl std::fmt::Display for Instability {
                 1e3 * period_s,
                 1.0 / period_s
             ),
+            Self::TooShort { transient_s, needed_s } => {
+                write!(f, "not judged: fewer than {needed_s} s of samples after the {transient_s} s transient (the run needs at least {} s)", transient_s + needed_s)
+            }
         }
     }
 }
@@ -297,7 +343,7 @@ impl std::fmt::Display for Instability {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Stability {
     /// The failed conditions, in the order fault, non-finite, RMS error, max error, saturation,
-    /// limit cycles by joint.
+    /// too short, limit cycles by joint.
     pub reasons: Vec<Instability>,
 }
 
@@ -332,6 +378,10 @@ impl Stability {
         if m.saturation_fraction_steady > SATURATION_FRACTION_BOUND {
             reasons.push(Instability::Saturation { fraction: m.saturation_fraction_steady, bound: SATURATION_FRACTION_BOUND });
         }
+        let non_finite = reasons.iter().any(|r| matches!(r, Instability::NonFinite { .. }));
+        if !non_finite && (!m.rms_error_steady_rad.is_finite() || m.oscillation_amplitude_rad.iter().any(|a| a.is_nan())) {
+            reasons.push(Instability::TooShort { transient_s: TRANSIENT_S, needed_s: LIMIT_CYCLE_MIN_WINDOW_S });
+        }
         for (joint, ((&a, &p), &period)) in m.oscillation_amplitude_rad.iter().zip(&m.oscillation_periodicity).zip(&m.oscillation_period_s).enumerate() {
             if is_limit_cycle(a, p) {
                 reasons.push(Instability::LimitCycle { joint, amplitude_rad: a, period_s: period, periodicity: p });
@@ -359,11 +409,11 @@ pub fn is_limit_cycle(amplitude_rad: f64, periodicity: f64) -> bool {
 
 /// The limit-cycle detector on one signal `x` sampled at `fs` Hz (module docs): returns
 /// `(amplitude, periodicity, period_s)`. A window shorter than [`LIMIT_CYCLE_MIN_WINDOW_S`]
-/// (or a non-finite sample) gives `(0, 0, NaN)`.
+/// (or a non-finite sample) is not judged and gives `(NaN, NaN, NaN)`.
 pub fn limit_cycle(x: &[f64], fs: f64) -> (f64, f64, f64) {
     let n = x.len();
     if !(fs.is_finite() && fs > 0.0) || (n as f64) < LIMIT_CYCLE_MIN_WINDOW_S * fs || n < 4 * LIMIT_CYCLE_SEGMENTS || x.iter().any(|v| !v.is_finite()) {
-        return (0.0, 0.0, f64::NAN);
+        return (f64::NAN, f64::NAN, f64::NAN);
     }
     let lp = lowpass_zero_phase(x, LIMIT_CYCLE_HIGHPASS_HZ, fs);
     let hp: Vec<f64> = x.iter().zip(&lp).map(|(a, b)| a - b).collect();
@@ -401,7 +451,7 @@ pub fn limit_cycle_per_joint<const D: usize>(t: &[f64], e: &[SVector<f64, D>]) -
     let mut out = (Vec::with_capacity(D), Vec::with_capacity(D), Vec::with_capacity(D));
     for i in 0..D {
         let x: Vec<f64> = e.iter().map(|v| v[i]).collect();
-        let (a, p, l) = if t.len() == e.len() { limit_cycle(&x, fs) } else { (0.0, 0.0, f64::NAN) };
+        let (a, p, l) = if t.len() == e.len() { limit_cycle(&x, fs) } else { (f64::NAN, f64::NAN, f64::NAN) };
         out.0.push(a);
         out.1.push(p);
         out.2.push(l);

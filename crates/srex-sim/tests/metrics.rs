@@ -240,8 +240,37 @@ fn slow_drift_and_tracking_error_are_not_a_limit_cycle() {
 #[test]
 fn short_window_is_not_judged() {
     let x: Vec<f64> = uniform_t(FS, 400).iter().map(|&t| (std::f64::consts::TAU * 7.0 * t).sin()).collect();
-    assert_eq!(limit_cycle(&x, FS).0, 0.0);
-    assert_eq!(limit_cycle(&[f64::NAN; 2000], FS).0, 0.0);
+    // 0.5 s of a 7 Hz sinusoid: too short to tell, so NaN (not "no oscillation").
+    let (a, p, l) = limit_cycle(&x, FS);
+    assert!(a.is_nan() && p.is_nan() && l.is_nan(), "{a} {p} {l}");
+    assert!(limit_cycle(&[f64::NAN; 2000], FS).0.is_nan());
+    // The verdict: a run with less than LIMIT_CYCLE_MIN_WINDOW_S after the transient is not
+    // judged, whatever it did (here a 1° limit cycle at 7 Hz from the start); at 2.5 s the
+    // same signal is judged and called a limit cycle.
+    let lim = [10.0, 10.0];
+    let osc = |t: f64| V2::new(1f64.to_radians() * (std::f64::consts::TAU * 7.0 * t).sin(), 0.0);
+    for (samples, judged) in [(400, false), (1200, false), (1599, false), (2000, true)] {
+        let t = uniform_t(FS, samples);
+        let m = Metrics::of_recording(&rec_err(&t, osc, |_| V2::zeros()), &lim, 0.0);
+        let v = Stability::assess(None, &m);
+        let too_short = v.reasons.iter().any(|r| matches!(r, Instability::TooShort { .. }));
+        assert_eq!(too_short, !judged, "{samples} samples: {:?}", v.describe());
+        assert!(!v.is_stable(), "{samples} samples: {:?}", v.describe());
+        assert_eq!(v.reasons.iter().any(|r| matches!(r, Instability::LimitCycle { joint: 0, .. })), judged, "{samples}: {:?}", v.describe());
+        if !judged {
+            assert!(v.describe().iter().any(|d| d.starts_with("not judged")), "{:?}", v.describe());
+        }
+    }
+    // A non-finite run is reported as such, not also as too short.
+    let t = uniform_t(FS, 400);
+    let nan = Metrics::of_recording(&rec_err(&t, |_| V2::new(f64::NAN, 0.0), |_| V2::zeros()), &lim, 0.0);
+    let v = Stability::assess(None, &nan);
+    assert!(v.reasons.iter().any(|r| matches!(r, Instability::NonFinite { .. })) && !v.reasons.iter().any(|r| matches!(r, Instability::TooShort { .. })), "{:?}", v.describe());
+    // The metrics of a run that could not run: all NaN, one entry per joint, judged non-finite.
+    let none = Metrics::nan(7);
+    assert!(none.rms_error_rad.is_nan() && none.oscillation_period_s.len() == 7 && none.chattering_per_joint_nm.iter().all(|v| v.is_nan()));
+    let v = Stability::assess(None, &none);
+    assert!(v.reasons.iter().filter(|r| matches!(r, Instability::NonFinite { .. })).count() == 5 && !v.reasons.iter().any(|r| matches!(r, Instability::TooShort { .. })), "{:?}", v.describe());
 }
 
 // ---- the verdict ------------------------------------------------------------------------

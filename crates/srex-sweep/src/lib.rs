@@ -24,7 +24,7 @@ pub mod store;
 
 pub use plan::{LEVELS, Plan, RunSpec, SampleValues, controller_setup};
 pub use population::{Anthropometry, normal_cdf, normal_quantile};
-pub use row::{Cell, FINGERPRINT_KEY, Row, read_part_rows, read_part_runs, to_parquet, to_record_batch};
-pub use runner::{LocalOptions, Progress, Summary, SweepError, gain_conditions_hold, replay, run_batch, run_batch_parquet, run_local, run_one, since, sweep, tde_condition};
+pub use row::{Cell, FINGERPRINT_KEY, PartSummary, Row, read_part_rows, read_part_summary, to_parquet, to_record_batch};
+pub use runner::{LocalOptions, Progress, Summary, SweepError, gain_conditions_hold, replay, run_batch, run_batch_parquet, PLAN_CACHE_SIZE, run_local, run_one, sweep, tde_condition};
 pub use spec::{ControllerEntry, GainsSpec, Level, MAX_RUNS, OutputSpec, ParameterErrorSpec, PlantLevels, PopulationSpec, Preset, Sampling, SpecError, SweepSpec};
 pub use store::{FORMAT, Status, StoreError, SweepDir};

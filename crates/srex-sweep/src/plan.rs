@@ -383,15 +383,8 @@ impl Plan {
         cfg.plant = self.spec.plant_kind()?;
         cfg.duration_s = self.spec.duration_s;
         cfg.truth.error = srex_sim::ParameterError { mass_rel: v.mass_rel, com_abs_m: v.com_abs_m, inertia_rel: v.inertia_rel, armature_rel: v.armature_rel };
-        cfg.friction.viscous *= v.friction_scale;
-        cfg.friction.coulomb *= v.friction_scale;
-        if let Some(d) = &mut cfg.drive {
-            d.friction.breakaway *= v.friction_scale;
-            d.friction.coulomb *= v.friction_scale;
-            d.friction.viscous *= v.friction_scale;
-        }
-        cfg.disturbance.sine_amplitude *= v.disturbance_scale;
-        cfg.disturbance.step_amplitude *= v.disturbance_scale;
+        cfg.scale_friction(v.friction_scale);
+        cfg.scale_disturbance(v.disturbance_scale);
         cfg.sensor.velocity_noise_std = v.velocity_noise_std;
         cfg.sensor.counts_per_rev = v.encoder_counts_per_rev;
         cfg.timing.actuation_delay_samples = usize::try_from(v.delay_samples).unwrap_or(usize::MAX);

@@ -8,7 +8,7 @@
 //! | subject | `sex`, `height_percentile`, `bmi_percentile`, `height_m`, `mass_kg` |
 //! | plant levels | `mass_rel`, `com_abs_m`, `inertia_rel`, `armature_rel`, `friction_scale`, `disturbance_scale`, `velocity_noise_std` (rad/s), `delay_samples` (i64), `encoder_counts_per_rev` (i64), `payload_kg` |
 //! | controller side | `m_bar_scale` (NaN with the RNEA nominal), `tde_cutoff_hz`, `tde_delay_samples` (i64) |
-//! | verdicts | `error` (empty, or why the run could not run), `stable` (srex-sim's [`srex_sim::Stability`]: no fault, finite, RMS and max error after the transient within 1.5° and 3°, saturation, no limit cycle), `within_3deg` (max joint error after the transient ≤ 3°), `instability` (the failed conditions, `; `-separated), `fault` (the first controller fault), `fault_time_s`, `gain_conditions_hold` (mstfl-core's `check_gains` with σ = 1 at the controller's λ₁, λ₂, δ and `t_s`; null for laws without them), `tde_radius` and `tde_condition_holds` (the worst spectral radius of the delayed TDE loop over the run's true inertia, srex-sim's [`srex_sim::tde_mu_range`], at the run's plant delay, sensor and controller pairing; holds when `< 1`; null for laws without TDE) |
+//! | verdicts | `error` (empty, or why the run could not run), `stable` (srex-sim's [`srex_sim::Stability`]: no fault, finite, RMS and max error after the transient within 1.5° and 3°, saturation, no limit cycle, at least 1 s of samples after the transient: a run shorter than 2 s is not judged stable), `within_3deg` (max joint error after the transient ≤ 3°), `instability` (the failed conditions, `; `-separated), `fault` (the first controller fault), `fault_time_s`, `gain_conditions_hold` (mstfl-core's `check_gains` with σ = 1 at the controller's λ₁, λ₂, δ and `t_s`; null for laws without them), `tde_radius` and `tde_condition_holds` (the worst spectral radius of the delayed TDE loop over the run's true inertia, srex-sim's [`srex_sim::tde_mu_range`], at the run's plant delay, sensor and controller pairing; holds when `< 1`; null for laws without TDE) |
 //! | metrics | every field of [`srex_sim::Metrics`] (units in its docs); per-joint fields as `name_0 … name_6` |
 //!
 //! Wall-clock time is not a column: rows depend only on the specification and the run number,
@@ -130,22 +130,49 @@ pub fn to_parquet(rows: &[Row], fingerprint: &str) -> Result<Vec<u8>, String> {
     Ok(buf)
 }
 
-/// The `run` column and the fingerprint of a Parquet part.
-pub fn read_part_runs(bytes: bytes::Bytes) -> Result<(Vec<u64>, Option<String>), String> {
+/// What a results directory needs of a Parquet part without decoding every column: its run
+/// numbers, the fingerprint in its key-value metadata, and how many of its runs failed
+/// (`error` not empty) or were not stable.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct PartSummary {
+    /// The `run` column.
+    pub runs: Vec<u64>,
+    /// The [`FINGERPRINT_KEY`] metadata, if present.
+    pub fingerprint: Option<String>,
+    /// Runs with an error.
+    pub errors: usize,
+    /// Runs without an error that are not stable.
+    pub unstable: usize,
+}
+
+/// Reads a part's [`PartSummary`] (the columns `run`, `error` and `stable` only).
+pub fn read_part_summary(bytes: bytes::Bytes) -> Result<PartSummary, String> {
+    use arrow_array::Array;
     use parquet::arrow::ProjectionMask;
     use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
     let b = ParquetRecordBatchReaderBuilder::try_new(bytes).map_err(|e| e.to_string())?;
-    let fp = b.metadata().file_metadata().key_value_metadata().and_then(|kv| kv.iter().find(|k| k.key == FINGERPRINT_KEY).and_then(|k| k.value.clone()));
-    let mask = ProjectionMask::columns(b.parquet_schema(), ["run"]);
+    let fingerprint = b.metadata().file_metadata().key_value_metadata().and_then(|kv| kv.iter().find(|k| k.key == FINGERPRINT_KEY).and_then(|k| k.value.clone()));
+    let mask = ProjectionMask::columns(b.parquet_schema(), ["run", "error", "stable"]);
     let reader = b.with_projection(mask).build().map_err(|e| e.to_string())?;
-    let mut runs = Vec::new();
+    let mut out = PartSummary { fingerprint, ..PartSummary::default() };
     for batch in reader {
         let batch = batch.map_err(|e| e.to_string())?;
-        let col = batch.column_by_name("run").ok_or("no `run` column")?;
-        let col = col.as_any().downcast_ref::<UInt64Array>().ok_or("`run` is not u64")?;
-        runs.extend(col.values().iter().copied());
+        let run = batch.column_by_name("run").ok_or("no `run` column")?;
+        let run = run.as_any().downcast_ref::<UInt64Array>().ok_or("`run` is not u64")?;
+        let error = batch.column_by_name("error").ok_or("no `error` column")?;
+        let error = error.as_any().downcast_ref::<StringArray>().ok_or("`error` is not a string")?;
+        let stable = batch.column_by_name("stable").ok_or("no `stable` column")?;
+        let stable = stable.as_any().downcast_ref::<BooleanArray>().ok_or("`stable` is not a boolean")?;
+        out.runs.extend(run.values().iter().copied());
+        for i in 0..batch.num_rows() {
+            if !error.value(i).is_empty() {
+                out.errors += 1;
+            } else if !stable.is_null(i) && !stable.value(i) {
+                out.unstable += 1;
+            }
+        }
     }
-    Ok((runs, fp))
+    Ok(out)
 }
 
 /// Every row of a Parquet part, back as [`Row`]s (tests, and merging).

@@ -10,6 +10,7 @@ use mstfl_core::{GainCheckInput, TdeLoop, TdeVelocity, check_gains};
 use rayon::prelude::*;
 use srex_sim::{ControllerSetup, ControllerSpec, MAX_ERROR_BOUND_RAD, NominalSpec, RunOptions, VelocitySource, run_with, tde_mu_range};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, PoisonError};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -111,33 +112,6 @@ fn metrics_cells(row: &mut Row, m: &srex_sim::Metrics) {
     row.per_joint("oscillation_period_s", &m.oscillation_period_s);
 }
 
-fn nan_metrics() -> srex_sim::Metrics {
-    let nan7 = vec![f64::NAN; 7];
-    srex_sim::Metrics {
-        rms_error_rad: f64::NAN,
-        rms_error_cartesian_m: f64::NAN,
-        max_error_rad: f64::NAN,
-        rms_torque_nm: f64::NAN,
-        chattering: f64::NAN,
-        torque_tv_per_s: f64::NAN,
-        chattering_per_joint_nm: nan7.clone(),
-        chattering_per_joint_rel: nan7.clone(),
-        chattering_max_nm: f64::NAN,
-        chattering_max_rel: f64::NAN,
-        torque_tv_per_joint_per_s: nan7.clone(),
-        saturation_fraction: f64::NAN,
-        saturation_fraction_per_joint: nan7.clone(),
-        reaching_active_fraction: f64::NAN,
-        settling_time_s: f64::NAN,
-        rms_error_steady_rad: f64::NAN,
-        max_error_steady_rad: f64::NAN,
-        saturation_fraction_steady: f64::NAN,
-        oscillation_amplitude_rad: nan7.clone(),
-        oscillation_periodicity: nan7.clone(),
-        oscillation_period_s: nan7,
-    }
-}
-
 fn verdict_cells(row: &mut Row, error: &str, stable: bool, metrics: &srex_sim::Metrics, instability: &str, fault: Option<&(f64, String)>, gains: Option<bool>, tde: Option<(f64, bool)>) {
     row.push("error", Cell::Str(error.into()));
     row.push("stable", Cell::Bool(Some(error.is_empty() && stable)));
@@ -178,13 +152,13 @@ pub fn run_one(plan: &Plan, r: usize, cancel: Option<&AtomicBool>, mcap: Option<
             result_cells(&mut row, &res, gains, tde);
         }
         Ok(Err(e)) => {
-            let m = nan_metrics();
+            let m = srex_sim::Metrics::nan(7);
             verdict_cells(&mut row, &e, false, &m, "", None, gains, tde);
             metrics_cells(&mut row, &m);
         }
         Err(p) => {
             let msg = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_else(|| "unknown panic".into());
-            let m = nan_metrics();
+            let m = srex_sim::Metrics::nan(7);
             verdict_cells(&mut row, &format!("panic in the simulation: {msg}"), false, &m, "", None, gains, tde);
             metrics_cells(&mut row, &m);
         }
@@ -255,14 +229,47 @@ pub fn run_batch(plan: &Plan, runs: &[usize], cancel: Option<&AtomicBool>) -> Ve
 /// What a cluster worker does with a batch: resolves the specification (JSON, as
 /// [`SweepSpec::canonical_json`] gives it), runs `runs` and returns them as one Parquet part
 /// for [`SweepDir::write_part_bytes`].
+///
+/// The resolved plan (the presets' gain and TDE design, the task's inverse kinematics: tens of
+/// milliseconds) is cached per process for the last [`PLAN_CACHE_SIZE`] specifications, keyed
+/// by the exact JSON text, so a worker that receives many batches of one sweep builds it once.
+/// The cache holds only values derived from the text, so a hit and a miss give the same bytes.
 pub fn run_batch_parquet(spec_json: &str, runs: &[usize]) -> Result<Vec<u8>, SpecError> {
-    let spec = SweepSpec::from_json(spec_json)?;
-    let plan = Plan::new_unchecked(&spec)?;
+    let (plan, fingerprint) = cached_plan(spec_json)?;
     for &r in runs {
         plan.run(r)?;
     }
     let rows = run_batch(&plan, runs, None);
-    to_parquet(&rows, &spec.fingerprint()).map_err(|e| SpecError::new("", e))
+    to_parquet(&rows, &fingerprint).map_err(|e| SpecError::new("", e))
+}
+
+/// How many resolved plans [`run_batch_parquet`] keeps per process.
+pub const PLAN_CACHE_SIZE: usize = 4;
+
+type CachedPlan = (String, Arc<Plan>, String);
+
+static PLAN_CACHE: Mutex<Vec<CachedPlan>> = Mutex::new(Vec::new());
+
+/// The plan and fingerprint of `spec_json`, from the cache or built (outside the lock: two
+/// threads that miss together both build, and the second insert is dropped).
+fn cached_plan(spec_json: &str) -> Result<(Arc<Plan>, String), SpecError> {
+    {
+        let cache = PLAN_CACHE.lock().unwrap_or_else(PoisonError::into_inner);
+        if let Some((_, plan, fp)) = cache.iter().find(|(k, _, _)| k == spec_json) {
+            return Ok((Arc::clone(plan), fp.clone()));
+        }
+    }
+    let spec = SweepSpec::from_json(spec_json)?;
+    let plan = Arc::new(Plan::new_unchecked(&spec)?);
+    let fp = spec.fingerprint();
+    let mut cache = PLAN_CACHE.lock().unwrap_or_else(PoisonError::into_inner);
+    if !cache.iter().any(|(k, _, _)| k == spec_json) {
+        if cache.len() >= PLAN_CACHE_SIZE {
+            cache.remove(0);
+        }
+        cache.push((spec_json.to_owned(), Arc::clone(&plan), fp.clone()));
+    }
+    Ok((plan, fp))
 }
 
 /// Progress of a sweep, reported after every finished run.
@@ -455,9 +462,4 @@ pub fn sweep(spec: &SweepSpec, out: &std::path::Path, opts: &LocalOptions<'_>) -
     let plan = Plan::new(spec)?;
     let mut dir = SweepDir::open(out, spec, plan.runs())?;
     run_local(&plan, &mut dir, opts)
-}
-
-/// Seconds from `t0` (for callers that time phases).
-pub fn since(t0: Instant) -> f64 {
-    t0.elapsed().as_secs_f64()
 }

@@ -14,7 +14,7 @@
 //! specification is refused. Read the results with `pandas.read_parquet("OUT/parts")`,
 //! `polars.read_parquet("OUT/parts/*.parquet")` or `pyarrow.dataset.dataset("OUT/parts")`.
 
-use crate::row::{Row, read_part_runs, to_parquet};
+use crate::row::{Row, read_part_summary, to_parquet};
 use crate::spec::SweepSpec;
 use srex_report::atomic::{FileError, FileOp, write_atomic};
 use std::collections::BTreeSet;
@@ -102,6 +102,9 @@ pub struct SweepDir {
     started_unix_s: f64,
     unstable: usize,
     errors: usize,
+    /// Unstable runs and errors in the parts found when the directory was opened.
+    unstable_before: usize,
+    errors_before: usize,
 }
 
 fn unix_now() -> f64 {
@@ -148,7 +151,7 @@ impl SweepDir {
             });
             write_atomic(&sweep_json, |f| f.write_all(serde_json::to_string_pretty(&meta).unwrap_or_default().as_bytes()))?;
         }
-        let mut s = Self { dir: dir.to_path_buf(), fingerprint, total, done: BTreeSet::new(), resumed: 0, next_part: 0, started: Instant::now(), started_unix_s: unix_now(), unstable: 0, errors: 0 };
+        let mut s = Self { dir: dir.to_path_buf(), fingerprint, total, done: BTreeSet::new(), resumed: 0, next_part: 0, started: Instant::now(), started_unix_s: unix_now(), unstable: 0, errors: 0, unstable_before: 0, errors_before: 0 };
         s.scan()?;
         s.resumed = s.done.len();
         Ok(s)
@@ -174,11 +177,13 @@ impl SweepDir {
         names.sort();
         for p in names {
             let bytes = std::fs::read(&p).map_err(|e| FileError::new(FileOp::Reading, &p, e))?;
-            let (runs, fp) = read_part_runs(bytes.into()).map_err(|reason| StoreError::BadPart { path: p.clone(), reason })?;
-            if fp.as_deref() != Some(self.fingerprint.as_str()) {
+            let part = read_part_summary(bytes.into()).map_err(|reason| StoreError::BadPart { path: p.clone(), reason })?;
+            if part.fingerprint.as_deref() != Some(self.fingerprint.as_str()) {
                 return Err(StoreError::BadPart { path: p, reason: "written for a different specification".into() });
             }
-            for r in runs {
+            self.unstable_before += part.unstable;
+            self.errors_before += part.errors;
+            for r in part.runs {
                 if r as usize >= self.total || !self.done.insert(r) {
                     return Err(StoreError::BadPart { path: p, reason: format!("run {r} is out of range or already in another part") });
                 }
@@ -247,32 +252,26 @@ impl SweepDir {
     /// and not done yet.
     pub fn write_part_bytes(&mut self, bytes: &[u8]) -> Result<(), StoreError> {
         let path = self.dir.join("parts").join(format!("part-{:06}.parquet", self.next_part));
-        let (runs, fp) = read_part_runs(bytes.to_vec().into()).map_err(|reason| StoreError::BadPart { path: path.clone(), reason })?;
-        if fp.as_deref() != Some(self.fingerprint.as_str()) {
+        let part = read_part_summary(bytes.to_vec().into()).map_err(|reason| StoreError::BadPart { path: path.clone(), reason })?;
+        if part.fingerprint.as_deref() != Some(self.fingerprint.as_str()) {
             return Err(StoreError::BadPart { path, reason: "the part was computed for a different specification".into() });
         }
         let mut seen = BTreeSet::new();
-        for &r in &runs {
+        for &r in &part.runs {
             if r as usize >= self.total || self.done.contains(&r) || !seen.insert(r) {
                 return Err(StoreError::BadPart { path, reason: format!("run {r} is out of range or already done") });
             }
         }
         write_atomic(&path, |f| f.write_all(bytes))?;
         self.next_part += 1;
-        self.done.extend(runs);
-        let rows = crate::row::read_part_rows(bytes.to_vec().into()).unwrap_or_default();
-        for r in &rows {
-            if matches!(r.get("error"), Some(crate::row::Cell::Str(e)) if !e.is_empty()) {
-                self.errors += 1;
-            } else if matches!(r.get("stable"), Some(crate::row::Cell::Bool(Some(false)))) {
-                self.unstable += 1;
-            }
-        }
+        self.done.extend(part.runs);
+        self.errors += part.errors;
+        self.unstable += part.unstable;
         Ok(())
     }
 
     /// Writes `status.json` (atomically): `status`, runs done and total, this session's
-    /// runs, unstable runs and errors, times; `message` for a failure or the signal.
+    /// runs, unstable runs and errors (this session's, and all the directory holds), times; `message` for a failure or the signal.
     pub fn write_status(&self, status: Status, message: &str) -> Result<(), StoreError> {
         let elapsed = self.started.elapsed().as_secs_f64();
         let session = self.done.len() - self.resumed;
@@ -285,6 +284,8 @@ impl SweepDir {
             "runs_this_session": session,
             "unstable_this_session": self.unstable,
             "errors_this_session": self.errors,
+            "unstable": self.unstable_before + self.unstable,
+            "errors": self.errors_before + self.errors,
             "session_started_unix_s": self.started_unix_s,
             "updated_unix_s": unix_now(),
             "session_elapsed_s": elapsed,

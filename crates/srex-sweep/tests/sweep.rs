@@ -273,9 +273,17 @@ fn local_sweep_resumes_and_matches_batches() {
     assert_eq!(s.status, Status::Complete);
     assert_eq!(s.progress.resumed, partial.len());
     assert!(same_rows(&all_rows(&cut), &rows));
+    // status.json counts this session's runs and, separately, all the directory holds.
+    let status: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(cut.join("status.json")).unwrap()).unwrap();
+    let unstable = rows.iter().filter(|r| matches!(r.get("stable"), Some(Cell::Bool(Some(false))))).count();
+    let unstable_partial = partial.iter().filter(|r| matches!(r.get("stable"), Some(Cell::Bool(Some(false))))).count();
+    assert_eq!((status["unstable"].as_u64(), status["errors"].as_u64()), (Some(unstable as u64), Some(0)), "{status}");
+    assert_eq!(status["unstable_this_session"].as_u64(), Some((unstable - unstable_partial) as u64), "{status}");
 
     // A worker's batch (JSON specification, any subset of runs) gives the same rows.
     let bytes = run_batch_parquet(&spec.canonical_json(), &[3, 11, 0]).unwrap();
+    // The second call finds the worker's cached plan and gives the same bytes as the first.
+    assert_eq!(run_batch_parquet(&spec.canonical_json(), &[3, 11, 0]).unwrap(), bytes);
     let batch = read_part_rows(bytes.into()).unwrap();
     for b in &batch {
         let r = b.run().unwrap() as usize;
