@@ -114,7 +114,8 @@ from ._mstfl import (
 from . import sweep
 from .sweep import RayExecutor, read_sweep, read_sweep_table
 
-__version__ = "0.1.0"
+# The workspace version from Cargo.toml (one place for the crates and the wheel).
+from ._mstfl import __version__
 
 __all__ = [
     # errors

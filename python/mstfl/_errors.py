@@ -140,6 +140,10 @@ class LogError(MstflError, OSError):
         super().__init__(message)
         self.filename = filename
 
+    def __str__(self) -> str:
+        # OSError's own str() would be "[Errno None] None: '<filename>'" once filename is set.
+        return str(self.args[0]) if self.args else ""
+
 
 class SweepSpecError(ConfigError):
     """A sweep specification (:func:`mstfl.sweep`) was rejected: TOML/JSON syntax, an unknown

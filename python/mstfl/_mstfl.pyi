@@ -103,6 +103,7 @@ __all__ = [
     "Timing",
     "Tremor",
 ]
+__version__: str
 MAX_N: int
 N: int
 PAPER_TABLE_2: list[tuple[str, float, float, float, float]]

@@ -204,7 +204,9 @@ def test_every_bad_profile_field_is_a_config_error_naming_it(field, make):
 
 def test_srex_runs_deterministically_and_reports_its_profile(srex_result):
     r = srex_result
-    assert len(r) == round(SHORT / mstfl.PAPER_SAMPLE_PERIOD_S) and r.stable
+    # SHORT ends inside the 1 s transient: the run is not judged, hence not called stable.
+    assert len(r) == round(SHORT / mstfl.PAPER_SAMPLE_PERIOD_S) and not r.stable and r.fault is None
+    assert any("not judged" in s for s in r.unstable_reasons), r.unstable_reasons
     md = r.metadata
     extra = md["extra"]
     assert md["plant"] == "analytic" and md["seed"] == 1
@@ -283,7 +285,7 @@ def test_srex_matches_the_cli(srex_result):
     want = srex_result.metrics.as_dict()
     # Both print the shortest round-trip decimal of the same f64: equal bit for bit.
     assert _same_metrics(got, want), (got, want)
-    assert got["controller"] == "MSTFLTDC" and got["stable"] is True and got["seed"] == 1
+    assert got["controller"] == "MSTFLTDC" and got["stable"] is srex_result.stable is False and got["seed"] == 1
 
 
 def test_speed_task():
@@ -302,7 +304,7 @@ def test_speed_task():
     with pytest.raises(ValueError, match="speed"):
         mstfl.TriangleTask(speed=-1)
     r = mstfl.simulate(srex_cfg(duration_s=0.1), fast)
-    assert r.stable and len(r) == 80
+    assert r.fault is None and len(r) == 80 and any("not judged" in s for s in r.unstable_reasons)
 
 
 def test_ideal_profile_default_results_are_unchanged():

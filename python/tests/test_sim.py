@@ -65,7 +65,8 @@ def test_result_arrays_and_metrics(result):
     for k, v in m.as_dict().items():
         want = getattr(m, k)
         assert same(v, want) if not isinstance(want, list) else len(v) == len(want) and all(map(same, v, want)), k
-    assert result.stable and result.fault is None
+    # SHORT ends inside the 1 s transient: not judged, hence not called stable.
+    assert not result.stable and result.fault is None and any("not judged" in s for s in result.unstable_reasons)
     md = result.metadata
     assert md["controller"] == "MSTFLTDC" and md["subject"] == "A" and md["seed"] == 2
 
@@ -193,7 +194,7 @@ def test_tasks():
     np.testing.assert_allclose(q, mstfl.srex_home(), atol=1e-9)
     sine = mstfl.JointSineTask.elbow_flexion()
     r = mstfl.simulate(cfg(plant=mstfl.PlantKind.Analytic), sine)
-    assert r.stable and r.metadata["task"].startswith(str(SHORT))
+    assert r.fault is None and r.metadata["task"].startswith(str(SHORT))
     with pytest.raises(TypeError):
         mstfl.simulate(cfg(), "triangle")
 
@@ -236,7 +237,8 @@ def test_mcap_read_back(result, tmp_path):
         result.save_mcap(path, compression="brotli")
     with pytest.raises(mstfl.LogError) as ei:
         result.save_mcap(tmp_path / "missing-dir" / "x.mcap")
-    assert isinstance(ei.value, OSError) and "x.mcap" in str(ei.value)
+    assert isinstance(ei.value, OSError) and "x.mcap" in str(ei.value) and ei.value.filename.endswith("x.mcap")
+    assert not str(ei.value).startswith("[Errno"), str(ei.value)  # the message, not OSError's errno form
 
 
 DATA = pathlib.Path(__file__).parent / "data"
@@ -339,7 +341,7 @@ def test_reproduce_short():
     assert names[:2] == [("MSTFLTDC", "paper"), ("STSMC", "paper")]
     assert ("STSMC", "sweep") in names and ("PID", "tuned") in names
     row = rep.row("A", "MSTFLTDC")
-    assert row is not None and row.stable and row.lambda1 is None
+    assert row is not None and not row.stable and row.lambda1 is None  # SHORT: not judged
     run = rep.run("A", "MSTFLTDC")
     assert run is not None and run.metrics.rms_error_rad == pytest.approx(row.rms_error_rad)
     assert rep.run("A", "STSMC", "sweep") is None

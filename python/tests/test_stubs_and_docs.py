@@ -84,3 +84,15 @@ def test_docstring_examples():
 
 def test_extension_is_abi3():
     assert Path(ext.__file__).name.endswith(".abi3.so") or sys.platform != "linux"
+
+
+def test_version_has_one_source():
+    """The package version is the Cargo workspace version: the extension's, the package's and
+    the installed distribution's metadata (maturin, `dynamic = ["version"]`) agree."""
+    import importlib.metadata
+    import re
+
+    cargo = (Path(__file__).resolve().parents[2] / "Cargo.toml").read_text()
+    m = re.search(r'\[workspace\.package\][^\[]*?\nversion = "([^"]+)"', cargo)
+    assert m, "no [workspace.package] version in Cargo.toml"
+    assert mstfl.__version__ == ext.__version__ == importlib.metadata.version("mstfl") == m.group(1)
