@@ -19,6 +19,7 @@ _Path = Union[str, os.PathLike[str]]
 _Task = Union["TriangleTask", "JointSineTask", None]
 
 __all__ = [
+    "__version__",
     "SweepDir",
     "SweepPlan",
     "SweepProgress",

@@ -103,7 +103,13 @@ def test_keyboard_interrupt_stops_the_run_within_the_bound(which, how, report):
     report(f"{which} ({how}): {latency * 1e3:.2f} ms (bound {LATENCY_BOUND_S * 1e3:.0f} ms), call ran {ran:.2f} s")
     assert latency < LATENCY_BOUND_S
     # The workers were joined before the exception was raised: no thread keeps simulating.
+    # A joined thread can stay listed in /proc/self/task for a moment after pthread_join
+    # returns (the kernel wakes the joiner before it removes the task), so the count is
+    # polled for up to 0.5 s; a worker still simulating would run seconds longer.
     if threads_before is not None:
+        deadline = time.perf_counter() + 0.5
+        while os_threads() > threads_before and time.perf_counter() < deadline:
+            time.sleep(0.01)
         assert os_threads() <= threads_before
     # Nothing is left half-done: the next call runs normally and gives the uninterrupted result.
     short = mstfl.RunConfig().replace(duration_s=0.05)

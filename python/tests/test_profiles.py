@@ -14,7 +14,8 @@ import pytest
 
 import mstfl
 
-SHORT = 0.5  # s
+SHORT = 0.5  # s: ends inside the 1 s transient, so the run is "not judged"
+JUDGED = 2.5  # s: long enough for the stability verdict
 REPO = Path(__file__).resolve().parents[2]
 
 
@@ -387,7 +388,8 @@ def test_with_tuned_applies_the_published_setup():
 
 @pytest.fixture(scope="module")
 def recommended_result():
-    return mstfl.simulate(srex_cfg().recommended())
+    # Long enough to be judged (a run needs 1 s after the 1 s transient).
+    return mstfl.simulate(srex_cfg(duration_s=JUDGED).recommended())
 
 
 def test_recommended_srex_run_is_finite_and_matches_the_cli(recommended_result):
@@ -399,7 +401,7 @@ def test_recommended_srex_run_is_finite_and_matches_the_cli(recommended_result):
     if cli is None:
         pytest.skip("no mstfl binary (set MSTFL_CLI, put it on PATH, or cargo build -p mstfl-cli)")
     proc = subprocess.run(
-        [cli, "simulate", "--profile", "srex", "--plant", "analytic", "--recommended", "--duration", str(SHORT), "--seed", "1", "--json"],
+        [cli, "simulate", "--profile", "srex", "--plant", "analytic", "--recommended", "--duration", str(JUDGED), "--seed", "1", "--json"],
         capture_output=True,
         text=True,
         timeout=600,
