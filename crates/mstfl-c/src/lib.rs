@@ -1,0 +1,77 @@
+#![doc = include_str!("../README.md")]
+#![no_std]
+#![deny(missing_docs)]
+#![deny(unsafe_op_in_unsafe_fn)]
+
+#[cfg(feature = "std")]
+extern crate std;
+
+mod check;
+mod config;
+mod controller;
+mod ffi_f32;
+mod ffi_f64;
+mod params;
+mod status;
+
+pub use check::{MstflCondition, MstflGainCheckInput, MstflGainReport, MstflLyapunov, MstflTdeCheckInput, MstflTdeReport};
+pub use config::{
+    MstflConfig, MstflLimits, MstflMstfltdcGains, MstflNominal, MstflPdGains, MstflPidGains, Real, MstflStsmcGains, MstflSupervision, MSTFL_NOMINAL_CONSTANT_INERTIA,
+    MSTFL_NOMINAL_SREX_RNEA, MSTFL_SAFE_TORQUE_HOLD_GRAVITY, MSTFL_SAFE_TORQUE_ZERO, MSTFL_TDE_VELOCITY_POSITION_DIFFERENCE,
+    MSTFL_TDE_VELOCITY_SAMPLED,
+};
+pub use controller::*;
+pub use ffi_f32::*;
+pub use ffi_f64::*;
+pub use params::*;
+pub use status::*;
+
+/// Largest joint count a controller can have. mstfl-core is generic over the joint count
+/// `N` at compile time; the ABI instantiates `N = 1..=16` and picks one at run time, and the
+/// caller's storage must hold the largest. 16 covers every arm in sight (SREx 7, a
+/// bimanual 2×7 pair in one controller) while keeping the storage (`MSTFL_CONTROLLER_*_SIZE`)
+/// and the code size (every law is instantiated per `N`) bounded.
+pub const MSTFL_MAX_JOINTS: usize = 16;
+
+/// Version of this ABI (structure layouts and function signatures); bumped on any change.
+pub const MSTFL_ABI_VERSION: u32 = 1;
+
+/// The ABI version the library was built with (`MSTFL_ABI_VERSION`); compare it with the
+/// header's to detect a header/library mismatch.
+#[unsafe(no_mangle)]
+pub extern "C" fn mstfl_abi_version() -> u32 {
+    MSTFL_ABI_VERSION
+}
+
+/// Runs `f`, turning a panic into `MSTFL_STATUS_PANIC` (std builds; without std a panic
+/// goes to the panic handler). Panics are meant to be unreachable: this is the last line of
+/// defence, not error handling.
+#[inline(always)]
+fn guard<R>(on_panic: R, f: impl FnOnce() -> R) -> R {
+    #[cfg(feature = "std")]
+    {
+        std::panic::catch_unwind(core::panic::AssertUnwindSafe(f)).unwrap_or(on_panic)
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        let _ = on_panic;
+        f()
+    }
+}
+
+/// The panic handler of no_std builds with the `panic-handler` feature (a C firmware linking
+/// the staticlib). Panics are unreachable by construction (every argument is checked before
+/// use); should one happen anyway, a permanently undefined instruction raises a HardFault on
+/// Cortex-M, which the firmware's fault handler and watchdog deal with.
+#[cfg(all(feature = "panic-handler", not(feature = "std"), not(test)))]
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
+    loop {
+        #[cfg(target_arch = "arm")]
+        // SAFETY: `udf` only raises the undefined-instruction fault.
+        unsafe {
+            core::arch::asm!("udf #0", options(nomem, nostack))
+        };
+        core::hint::spin_loop();
+    }
+}
