@@ -245,7 +245,7 @@ fn report<T: Real>(r: &GainReport<T>) -> MstflGainReport<T> {
 }
 
 impl<T: Real> MstflGainCheckInput<T> {
-    pub(crate) fn to_core(&self) -> Result<GainCheckInput<T>, GainError> {
+    pub(crate) fn parse(&self) -> Result<GainCheckInput<T>, GainError> {
         let tde = if self.has_tde != 0 {
             let t = &self.tde;
             let tde_loop = TdeLoop {
@@ -306,7 +306,7 @@ pub(crate) unsafe fn check<T: Real>(input: *const MstflGainCheckInput<T>, out: *
     }
     // SAFETY: non-null, aligned; the caller promises a valid object.
     let input = unsafe { &*input };
-    match input.to_core().and_then(|i| check_gains(&i)) {
+    match input.parse().and_then(|i| check_gains(&i)) {
         Ok(r) => {
             // SAFETY: non-null, aligned, writable by contract.
             unsafe { out.write(report(&r)) };

@@ -216,7 +216,7 @@ impl<T: Real> MstflConfig<T> {
     }
 
     /// The core configuration for `N` joints (validated by the controller's constructor).
-    pub(crate) fn to_core<const N: usize>(&self) -> Result<Config<T, N>, GainError> {
+    pub(crate) fn parse<const N: usize>(&self) -> Result<Config<T, N>, GainError> {
         let l = &self.limits;
         let s = &self.supervision;
         let tde_velocity = tde_velocity(self.tde_velocity, "tde_velocity")?;
@@ -263,22 +263,22 @@ pub(crate) fn tde_velocity(code: u32, parameter: &'static str) -> Result<TdeVelo
 }
 
 impl<T: Real> MstflMstfltdcGains<T> {
-    pub(crate) fn to_core<const N: usize>(&self) -> Result<MstflGains<T, N>, GainError> {
+    pub(crate) fn parse<const N: usize>(&self) -> Result<MstflGains<T, N>, GainError> {
         MstflGains::new(vec(&self.rho), vec(&self.lambda1), vec(&self.lambda2), vec(&self.delta), vec(&self.alpha), vec(&self.p))
     }
 }
 impl<T: Real> MstflStsmcGains<T> {
-    pub(crate) fn to_core<const N: usize>(&self) -> Result<StsmcGains<T, N>, GainError> {
+    pub(crate) fn parse<const N: usize>(&self) -> Result<StsmcGains<T, N>, GainError> {
         StsmcGains::new(vec(&self.rho), vec(&self.lambda1), vec(&self.lambda2))
     }
 }
 impl<T: Real> MstflPdGains<T> {
-    pub(crate) fn to_core<const N: usize>(&self) -> Result<PdGains<T, N>, GainError> {
+    pub(crate) fn parse<const N: usize>(&self) -> Result<PdGains<T, N>, GainError> {
         PdGains::new(vec(&self.kp), vec(&self.kd))
     }
 }
 impl<T: Real> MstflPidGains<T> {
-    pub(crate) fn to_core<const N: usize>(&self) -> Result<PidGains<T, N>, GainError> {
+    pub(crate) fn parse<const N: usize>(&self) -> Result<PidGains<T, N>, GainError> {
         PidGains::new(vec(&self.kp), vec(&self.ki), vec(&self.kd))
     }
 }

@@ -132,13 +132,13 @@ enum Laws<T: Real, const N: usize, M: NominalModel<T, N>> {
 
 impl<T: Real, const N: usize, M: NominalModel<T, N>> Laws<T, N, M> {
     fn build(gains: LawGains<'_, T>, config: &MstflConfig<T>, nominal: M) -> Result<Self, GainError> {
-        let config = config.to_core::<N>()?;
+        let config = config.parse::<N>()?;
         Ok(match gains {
-            LawGains::Mstfltdc(g) => Laws::Mstfltdc(Mstfltdc::new(g.to_core()?, nominal, config)?),
-            LawGains::Stsmc(g) => Laws::Stsmc(Stsmc::new(g.to_core()?, nominal, config)?),
-            LawGains::Tdc(g) => Laws::Tdc(Tdc::new(g.to_core()?, nominal, config)?),
-            LawGains::Ctc(g) => Laws::Ctc(Ctc::new(g.to_core()?, nominal, config)?),
-            LawGains::Pid(g) => Laws::Pid(Pid::new(g.to_core()?, nominal, config)?),
+            LawGains::Mstfltdc(g) => Laws::Mstfltdc(Mstfltdc::new(g.parse()?, nominal, config)?),
+            LawGains::Stsmc(g) => Laws::Stsmc(Stsmc::new(g.parse()?, nominal, config)?),
+            LawGains::Tdc(g) => Laws::Tdc(Tdc::new(g.parse()?, nominal, config)?),
+            LawGains::Ctc(g) => Laws::Ctc(Ctc::new(g.parse()?, nominal, config)?),
+            LawGains::Pid(g) => Laws::Pid(Pid::new(g.parse()?, nominal, config)?),
         })
     }
 
@@ -227,6 +227,9 @@ unsafe fn step_n<T: Real, const N: usize>(c: &mut dyn Control<T, N>, a: &StepArg
 macro_rules! joints {
     ($($n:literal => $v:ident),* $(,)?) => {
         /// A controller of any supported joint count and nominal.
+        // The caller's storage holds the largest variant whatever the joint count, so boxing
+        // the large ones would save nothing (and there is no heap).
+        #[allow(clippy::large_enum_variant)]
         enum Inner<T: Real> {
             $($v(Laws<T, $n, ConstantInertia<T, $n>>),)*
             #[cfg(feature = "rnea")]
@@ -369,6 +372,7 @@ fn err_out(err: *mut MstflGainError, e: &GainError) {
 /// # Safety
 /// `storage` is valid for `storage_size` writable bytes; the other pointers are NULL or
 /// point at valid objects of their type.
+#[allow(clippy::too_many_arguments)]
 pub(crate) unsafe fn create<C: Ctl>(
     storage: *mut core::ffi::c_void,
     storage_size: usize,
