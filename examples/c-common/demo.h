@@ -132,7 +132,8 @@ static inline int demo_line_f64(char *buf, size_t cap, const char *variant, uint
     for (int i = 0; i < DEMO_N && len > 0 && (size_t)len < cap; i++) {
         uint64_t bits;
         memcpy(&bits, &tau[i], sizeof bits);
-        len += snprintf(buf + len, cap - (size_t)len, " %016" PRIx64, bits);
+        /* Two 32-bit halves: newlib-nano's printf has no 64-bit conversions. */
+        len += snprintf(buf + len, cap - (size_t)len, " %08" PRIx32 "%08" PRIx32, (uint32_t)(bits >> 32), (uint32_t)bits);
     }
     if (len > 0 && (size_t)len + 1 < cap) {
         buf[len++] = '\n';
