@@ -100,6 +100,7 @@ typedef struct {
     uint64_t ticks_sum;
 } stats;
 
+#ifndef MSTFL_NO_CONTROLLER
 static uint32_t timer_offset(void) {
     uint32_t best = UINT32_MAX;
     for (int i = 0; i < 8; i++) {
@@ -108,7 +109,9 @@ static uint32_t timer_offset(void) {
     }
     return best;
 }
+#endif
 
+#ifndef MSTFL_NO_CONTROLLER
 /* One step with the stack below this frame painted: returns the status and sets the timer
  * ticks (calibration offset removed) and the bytes of stack used below this frame. */
 __attribute__((noinline)) static MstflStatus probed_step(MstflControllerF32 *ctl, float x[5][DEMO_N], float dt, float tau[DEMO_N],
@@ -124,6 +127,7 @@ __attribute__((noinline)) static MstflStatus probed_step(MstflControllerF32 *ctl
     *stack = (uint32_t)(top - a);
     return st;
 }
+#endif
 
 static void fnv(uint32_t *h, const float tau[DEMO_N]) {
     for (int i = 0; i < DEMO_N; i++) {
@@ -139,8 +143,11 @@ extern const uint8_t vectors_bin[], vectors_bin_end[];
 __asm__(".section .rodata.vectors,\"a\"\n.balign 4\n.global vectors_bin\nvectors_bin:\n.incbin \"" MSTFL_VECTORS "\"\n"
         ".global vectors_bin_end\nvectors_bin_end:\n.previous\n");
 
+#ifndef MSTFL_NO_CONTROLLER
 static alignas(MSTFL_CONTROLLER_F32_ALIGN) unsigned char storage[MSTFL_CONTROLLER_F32_SIZE];
+#endif
 
+#ifndef MSTFL_NO_CONTROLLER
 static int replay(const char *variant, MstflControllerF32 *ctl, const demo_vectors *v) {
     stats st = {0, UINT32_MAX, 0, 0, 0x811c9dc5u, 0};
     uint32_t offset = timer_offset();
@@ -170,6 +177,7 @@ static int replay(const char *variant, MstflControllerF32 *ctl, const demo_vecto
     out_str(line, (size_t)n);
     return 0;
 }
+#endif
 
 static void say(const char *s) { out_str(s, strlen(s)); }
 
@@ -180,8 +188,12 @@ int main(void) {
     char line[160];
     uint32_t cpacr = *(volatile uint32_t *)0xE000ED88u;
     int ok = ((cpacr >> 20) & 0xFu) == 0xFu;
+#ifndef MSTFL_NO_CONTROLLER
     snprintf(line, sizeof line, "# mstfl-firmware-c: cpacr %08lx fpu %s, mstfl ABI %lu\n", (unsigned long)cpacr, ok ? "enabled" : "OFF",
              (unsigned long)mstfl_abi_version());
+#else
+    snprintf(line, sizeof line, "# mstfl-firmware-c: cpacr %08lx fpu %s\n", (unsigned long)cpacr, ok ? "enabled" : "OFF");
+#endif
     say(line);
     demo_vectors v;
     const char *e = demo_parse(vectors_bin, (size_t)(vectors_bin_end - vectors_bin), &v);
@@ -193,15 +205,31 @@ int main(void) {
     *TIMER0_RELOAD = UINT32_MAX;
     *TIMER0_VALUE = UINT32_MAX;
     *TIMER0_CTRL = 1;
+#ifndef MSTFL_NO_CONTROLLER
     MstflControllerF32 *ctl = NULL;
     MstflGainError err;
     if (demo_model_free(storage, sizeof storage, &ctl, &err) != MSTFL_STATUS_OK) ok = 0;
     else ok &= replay("mf", ctl, &v) == 0;
+#ifndef MSTFL_NO_RNEA
     if (demo_with_rnea(storage, sizeof storage, &ctl, &err) != MSTFL_STATUS_OK) ok = 0;
     else ok &= replay("rnea", ctl, &v) == 0;
+#endif
+#else
+    /* Size baseline (size.sh): touch the vectors so they are kept, run no controller. */
+    uint32_t h = 0x811c9dc5u;
+    for (uint32_t k = 0; k < v.steps; k++) {
+        float x[5][DEMO_N];
+        demo_get(&v, k, x);
+        fnv(&h, x[0]);
+    }
+    snprintf(line, sizeof line, "# no-controller build: hash %08lx\n", (unsigned long)h);
+    say(line);
+#endif
+#ifndef MSTFL_NO_CONTROLLER
     snprintf(line, sizeof line, "# controller storage: %u bytes (MSTFL_CONTROLLER_F32_SIZE), align %u\n", (unsigned)sizeof storage,
              (unsigned)MSTFL_CONTROLLER_F32_ALIGN);
     say(line);
+#endif
     say(ok ? "# done: ok\n" : "# done: FAILED\n");
     out_flush();
     return ok ? 0 : 1;

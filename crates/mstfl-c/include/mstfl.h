@@ -149,7 +149,7 @@
 /**
  * Number of parameter codes (`MSTFL_PARAM_UNKNOWN` included).
  */
-#define MSTFL_PARAM_COUNT 43
+#define MSTFL_PARAM_COUNT 44
 
 /**
  * Capacity of [`MstflGainError::reason`] and of a condition name, bytes (NUL included);
@@ -1427,6 +1427,11 @@ typedef struct MstflGainReportF64 {
  * `paired_velocity`: gain check (TDE): the `paired_velocity` code.
  */
 #define MSTFL_PARAM_PAIRED_VELOCITY 42
+
+/**
+ * `n_joints`: the joint count (a count left out of this build, see the `joints-N` cargo features).
+ */
+#define MSTFL_PARAM_N_JOINTS 43
 
 /**
  * Success. For a step: the torque is the law's (saturated, rate-limited) output.

@@ -142,6 +142,24 @@ impl<T: Real, const N: usize, M: NominalModel<T, N>> Laws<T, N, M> {
         })
     }
 
+    /// One step, statically dispatched to the law (so that the law's step inlines into
+    /// [`step_n`], as in a Rust caller).
+    ///
+    /// # Safety
+    /// As [`step_n`].
+    unsafe fn step(&mut self, a: &StepArgs<T>) -> MstflStatus {
+        // SAFETY: forwarded contract.
+        unsafe {
+            match self {
+                Laws::Mstfltdc(c) => step_n(c, a),
+                Laws::Stsmc(c) => step_n(c, a),
+                Laws::Tdc(c) => step_n(c, a),
+                Laws::Ctc(c) => step_n(c, a),
+                Laws::Pid(c) => step_n(c, a),
+            }
+        }
+    }
+
     fn control(&mut self) -> &mut dyn Control<T, N> {
         match self {
             Laws::Mstfltdc(c) => c,
@@ -181,9 +199,13 @@ pub(crate) struct StepArgs<T> {
 
 /// One step of a controller with `N` joints: reads the inputs, steps, writes the outputs.
 ///
+/// Not inlined: each joint count gets its own stack frame (inlined into the dispatch, the
+/// frame would be the largest count's whatever the controller's).
+///
 /// # Safety
 /// Every pointer of `a` is valid for `N` elements (`fault`, `terms` for one, or NULL).
-unsafe fn step_n<T: Real, const N: usize>(c: &mut dyn Control<T, N>, a: &StepArgs<T>) -> MstflStatus {
+#[inline(never)]
+unsafe fn step_n<T: Real, const N: usize, C: Control<T, N>>(c: &mut C, a: &StepArgs<T>) -> MstflStatus {
     // SAFETY (all reads): the caller checked the pointers for null, alignment and length `N`.
     let read = |p: *const T| SVector::<T, N>::from_fn(|i, _| unsafe { p.add(i).read() });
     let meas = Measurement { q: read(a.q), qd: read(a.qd) };
@@ -225,13 +247,13 @@ unsafe fn step_n<T: Real, const N: usize>(c: &mut dyn Control<T, N>, a: &StepArg
 }
 
 macro_rules! joints {
-    ($($n:literal => $v:ident),* $(,)?) => {
+    ($($n:literal => $v:ident : $feat:literal),* $(,)?) => {
         /// A controller of any supported joint count and nominal.
         // The caller's storage holds the largest variant whatever the joint count, so boxing
         // the large ones would save nothing (and there is no heap).
         #[allow(clippy::large_enum_variant)]
         enum Inner<T: Real> {
-            $($v(Laws<T, $n, ConstantInertia<T, $n>>),)*
+            $(#[cfg(feature = $feat)] $v(Laws<T, $n, ConstantInertia<T, $n>>),)*
             #[cfg(feature = "rnea")]
             Srex(Laws<T, 7, srex_model::RneaNominal<T, 7>>),
         }
@@ -240,7 +262,9 @@ macro_rules! joints {
             fn build(n: usize, gains: LawGains<'_, T>, config: &MstflConfig<T>, nominal: &MstflNominal<T>) -> Result<Self, BuildError> {
                 match nominal.kind {
                     MSTFL_NOMINAL_CONSTANT_INERTIA => match n {
-                        $($n => Ok(Inner::$v(Laws::build(gains, config, nominal.constant::<$n>()?)?)),)*
+                        $(#[cfg(feature = $feat)] $n => Ok(Inner::$v(Laws::build(gains, config, nominal.constant::<$n>()?)?)),)*
+                        #[allow(unreachable_patterns)] // reachable when a joints-N feature is off
+                        1..=MSTFL_MAX_JOINTS => Err(BuildError::Unsupported(GainError { parameter: "n_joints", joint: None, reason: "this joint count was left out of this build (cargo features joints-N)" })),
                         _ => Err(BuildError::JointCount),
                     },
                     MSTFL_NOMINAL_SREX_RNEA => Self::srex(n, gains, config),
@@ -252,15 +276,15 @@ macro_rules! joints {
             fn step(&mut self, a: &StepArgs<T>) -> MstflStatus {
                 // SAFETY: `a` was validated against this controller's joint count.
                 match self {
-                    $(Inner::$v(l) => unsafe { step_n(l.control(), a) },)*
+                    $(#[cfg(feature = $feat)] Inner::$v(l) => unsafe { l.step(a) },)*
                     #[cfg(feature = "rnea")]
-                    Inner::Srex(l) => unsafe { step_n(l.control(), a) },
+                    Inner::Srex(l) => unsafe { l.step(a) },
                 }
             }
 
             fn reset(&mut self) {
                 match self {
-                    $(Inner::$v(l) => l.control().reset(),)*
+                    $(#[cfg(feature = $feat)] Inner::$v(l) => l.control().reset(),)*
                     #[cfg(feature = "rnea")]
                     Inner::Srex(l) => l.control().reset(),
                 }
@@ -268,7 +292,7 @@ macro_rules! joints {
 
             fn fault(&mut self) -> Option<mstfl_core::Fault> {
                 match self {
-                    $(Inner::$v(l) => l.control().fault(),)*
+                    $(#[cfg(feature = $feat)] Inner::$v(l) => l.control().fault(),)*
                     #[cfg(feature = "rnea")]
                     Inner::Srex(l) => l.control().fault(),
                 }
@@ -277,8 +301,24 @@ macro_rules! joints {
     };
 }
 
-joints!(1 => J1, 2 => J2, 3 => J3, 4 => J4, 5 => J5, 6 => J6, 7 => J7, 8 => J8,
-        9 => J9, 10 => J10, 11 => J11, 12 => J12, 13 => J13, 14 => J14, 15 => J15, 16 => J16);
+joints!(
+    1 => J1: "joints-1",
+    2 => J2: "joints-2",
+    3 => J3: "joints-3",
+    4 => J4: "joints-4",
+    5 => J5: "joints-5",
+    6 => J6: "joints-6",
+    7 => J7: "joints-7",
+    8 => J8: "joints-8",
+    9 => J9: "joints-9",
+    10 => J10: "joints-10",
+    11 => J11: "joints-11",
+    12 => J12: "joints-12",
+    13 => J13: "joints-13",
+    14 => J14: "joints-14",
+    15 => J15: "joints-15",
+    16 => J16: "joints-16",
+);
 
 // `joints!` must list exactly 1..=MSTFL_MAX_JOINTS.
 const _: () = assert!(MSTFL_MAX_JOINTS == 16);

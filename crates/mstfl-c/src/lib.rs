@@ -9,7 +9,9 @@ extern crate std;
 mod check;
 mod config;
 mod controller;
+#[cfg(feature = "f32")]
 mod ffi_f32;
+#[cfg(feature = "f64")]
 mod ffi_f64;
 mod params;
 mod status;
@@ -21,7 +23,9 @@ pub use config::{
     MSTFL_TDE_VELOCITY_SAMPLED,
 };
 pub use controller::*;
+#[cfg(feature = "f32")]
 pub use ffi_f32::*;
+#[cfg(feature = "f64")]
 pub use ffi_f64::*;
 pub use params::*;
 pub use status::*;

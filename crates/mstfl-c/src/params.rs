@@ -92,9 +92,11 @@ pub const MSTFL_PARAM_FILTER_GAIN: MstflParameter = 40;
 pub const MSTFL_PARAM_VELOCITY: MstflParameter = 41;
 /// `paired_velocity`: gain check (TDE): the `paired_velocity` code.
 pub const MSTFL_PARAM_PAIRED_VELOCITY: MstflParameter = 42;
+/// `n_joints`: the joint count (a count left out of this build, see the `joints-N` cargo features).
+pub const MSTFL_PARAM_N_JOINTS: MstflParameter = 43;
 
 /// Number of parameter codes (`MSTFL_PARAM_UNKNOWN` included).
-pub const MSTFL_PARAM_COUNT: i32 = 43;
+pub const MSTFL_PARAM_COUNT: i32 = 44;
 
 /// The parameter names, indexed by code (NUL-terminated, as the core spells them).
 pub(crate) const PARAMETER_NAMES: [&core::ffi::CStr; MSTFL_PARAM_COUNT as usize] = [
@@ -141,4 +143,5 @@ pub(crate) const PARAMETER_NAMES: [&core::ffi::CStr; MSTFL_PARAM_COUNT as usize]
     c"filter_gain",
     c"velocity",
     c"paired_velocity",
+    c"n_joints",
 ];
