@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# CI stage of the C ABI (crates/mstfl-c, issue 15). Cost on 2 cores, measured: ~6-8 min from
-# a cold target directory (release build of the host libraries with every joint count ~2.5
-# min, the Rust expected-output programs ~1.5 min, the thumbv7em staticlib ~1 min, the Rust
-# firmware for the side-by-side report ~1 min if .ci/firmware.sh has not built it), ~1 min
-# warm; installs cbindgen 0.29.4 (~1.5 min, once) and Debian's gcc, cmake, pkg-config,
-# gcc-arm-none-eabi, libnewlib-arm-none-eabi and qemu-system-arm when missing. Each step is
+# CI stage of the C ABI (crates/mstfl-c, issue 15). Cost on 2 cores: ~4 min measured (230 s)
+# with the host libraries already built; ~9 min estimated from a cold target directory
+# (release build of the host libraries with every joint count ~2.5 min, the no_std check
+# build ~1.5 min, the Rust firmware's host twin ~45 s, the firmware staticlib ~1 min, the Rust
+# firmware for the side-by-side report ~50 s unless .ci/firmware.sh built it); plus cbindgen
+# 0.29.4 (~1.5 min, once) and Debian's gcc, cmake, pkg-config, gcc-arm-none-eabi,
+# libnewlib-arm-none-eabi and qemu-system-arm when missing. Each step is
 # bounded (QEMU runs under a 120 s timeout). Steps:
 #   1. the committed header is what cbindgen generates from the sources (fails on drift);
 #   2. examples/c-host: the C host program, bit for bit against the Rust results (f32 and f64);
