@@ -284,6 +284,7 @@ impl<T: Real> MstflPidGains<T> {
 }
 
 impl<T: Real> MstflNominal<T> {
+    #[cfg_attr(not(any(feature = "joints-1", feature = "joints-2", feature = "joints-3", feature = "joints-4", feature = "joints-5", feature = "joints-6", feature = "joints-7", feature = "joints-8", feature = "joints-9", feature = "joints-10", feature = "joints-11", feature = "joints-12", feature = "joints-13", feature = "joints-14", feature = "joints-15", feature = "joints-16")), allow(dead_code))] // an RNEA-only build
     pub(crate) fn constant<const N: usize>(&self) -> Result<ConstantInertia<T, N>, GainError> {
         ConstantInertia::new(vec(&self.m_bar))
     }

@@ -10,7 +10,7 @@
 use crate::config::{MstflConfig, MstflNominal, MstflMstfltdcGains, MstflPdGains, MstflPidGains, Real, MstflStsmcGains, MSTFL_NOMINAL_CONSTANT_INERTIA, MSTFL_NOMINAL_SREX_RNEA};
 use crate::status::*;
 use crate::MSTFL_MAX_JOINTS;
-use mstfl_core::{ConstantInertia, Control, Ctc, GainError, Measurement, Mstfltdc, NominalModel, Output, Pid, Reference, Stsmc, Tdc};
+use mstfl_core::{Control, Ctc, GainError, Measurement, Mstfltdc, NominalModel, Output, Pid, Reference, Stsmc, Tdc};
 use nalgebra::SVector;
 
 /// `MstflOutput` term index of the sliding surface `s = ρe + ė`, rad/s.
@@ -253,7 +253,7 @@ macro_rules! joints {
         // the large ones would save nothing (and there is no heap).
         #[allow(clippy::large_enum_variant)]
         enum Inner<T: Real> {
-            $(#[cfg(feature = $feat)] $v(Laws<T, $n, ConstantInertia<T, $n>>),)*
+            $(#[cfg(feature = $feat)] $v(Laws<T, $n, mstfl_core::ConstantInertia<T, $n>>),)*
             #[cfg(feature = "rnea")]
             Srex(Laws<T, 7, srex_model::RneaNominal<T, 7>>),
         }
