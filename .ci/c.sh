@@ -37,7 +37,7 @@ crates/mstfl-c/header.sh --check
 stage "no_std build of the library for thumbv7em-none-eabihf (warnings denied)"
 CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$(pwd)/target}/thumbv7em-check-c" RUSTFLAGS="-D warnings" \
     cargo rustc -q --release -p mstfl-c --target thumbv7em-none-eabihf --no-default-features \
-    --features f32,f64,rnea,panic-handler,all-joints --crate-type staticlib
+    --features f32,f64,rnea,panic-handler,all-joints,all-laws --crate-type staticlib
 
 stage "C host example (examples/c-host)"
 examples/c-host/run.sh

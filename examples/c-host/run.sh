@@ -16,6 +16,11 @@ CC=${CC:-gcc}
 
 echo "--- building libmstfl_c (host, release)"
 cargo build -q --release -p mstfl-c
+echo "--- the header on its own: C11 -pedantic and, when g++ is there, C++17 (warnings are errors)"
+printf '#include "mstfl.h"\n' | $CC -x c -std=c11 -Wall -Wextra -Werror -pedantic -fsyntax-only -I crates/mstfl-c/include -
+if command -v g++ >/dev/null; then
+    printf '#include "mstfl.h"\n' | g++ -x c++ -std=c++17 -Wall -Wextra -Werror -pedantic -fsyntax-only -I crates/mstfl-c/include -
+fi
 echo "--- compiling examples/c-host/replay.c ($CC -std=c11 -Wall -Wextra -Werror, static library)"
 $CC -std=c11 -Wall -Wextra -Werror -O2 -I crates/mstfl-c/include -I examples/c-common \
     examples/c-host/replay.c "$target/release/libmstfl_c.a" -lm -lpthread -ldl -o "$out/replay"

@@ -6,7 +6,7 @@
 #
 #   ./build.sh OUT_ELF [variant]     variant: full (default) | model-free | no-controller
 #
-#   MSTFL_C_FEATURES  the library's cargo features (default "f32,rnea,panic-handler,joints-7")
+#   MSTFL_C_FEATURES  the library's cargo features (default "f32,rnea,panic-handler,joints-7,mstfltdc": MSTFLTDC for 7 joints, as the Rust firmware)
 #   OPT               the library's opt-level (default 3) and gcc's -O (3 -> -O2, s -> -Os)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -16,8 +16,8 @@ variant=${2:-full}
 opt=${OPT:-3}
 target=${CARGO_TARGET_DIR:-$root/target}
 case $variant in
-    full) features=${MSTFL_C_FEATURES:-f32,rnea,panic-handler,joints-7}; defs=() ;;
-    model-free) features=${MSTFL_C_FEATURES:-f32,panic-handler,joints-7}; defs=(-DMSTFL_NO_RNEA) ;;
+    full) features=${MSTFL_C_FEATURES:-f32,rnea,panic-handler,joints-7,mstfltdc}; defs=() ;;
+    model-free) features=${MSTFL_C_FEATURES:-f32,panic-handler,joints-7,mstfltdc}; defs=(-DMSTFL_NO_RNEA) ;;
     no-controller) features=; defs=(-DMSTFL_NO_CONTROLLER) ;;
     *) echo "build.sh: unknown variant $variant" >&2; exit 2 ;;
 esac

@@ -17,7 +17,7 @@ timeout_s=${FIRMWARE_TIMEOUT:-120}
 mkdir -p "$out"
 elf="$out/mstfl-firmware-c.elf"
 
-echo "--- building the C firmware (staticlib features: ${MSTFL_C_FEATURES:-f32,rnea,panic-handler,joints-7})"
+echo "--- building the C firmware (staticlib features: ${MSTFL_C_FEATURES:-f32,rnea,panic-handler,joints-7,mstfltdc})"
 examples/firmware-c/build.sh "$elf" full
 llvm-size "$elf" 2>/dev/null || arm-none-eabi-size "$elf"
 

@@ -149,7 +149,7 @@
 /**
  * Number of parameter codes (`MSTFL_PARAM_UNKNOWN` included).
  */
-#define MSTFL_PARAM_COUNT 44
+#define MSTFL_PARAM_COUNT 45
 
 /**
  * Capacity of [`MstflGainError::reason`] and of a condition name, bytes (NUL included);
@@ -1432,6 +1432,11 @@ typedef struct MstflGainReportF64 {
  * `n_joints`: the joint count (a count left out of this build, see the `joints-N` cargo features).
  */
 #define MSTFL_PARAM_N_JOINTS 43
+
+/**
+ * `law`: the control law (a law left out of this build, see the law cargo features).
+ */
+#define MSTFL_PARAM_LAW 44
 
 /**
  * Success. For a step: the torque is the law's (saturated, rate-limited) output.

@@ -263,21 +263,25 @@ pub(crate) fn tde_velocity(code: u32, parameter: &'static str) -> Result<TdeVelo
 }
 
 impl<T: Real> MstflMstfltdcGains<T> {
+    #[cfg_attr(not(feature = "mstfltdc"), allow(dead_code))]
     pub(crate) fn parse<const N: usize>(&self) -> Result<MstflGains<T, N>, GainError> {
         MstflGains::new(vec(&self.rho), vec(&self.lambda1), vec(&self.lambda2), vec(&self.delta), vec(&self.alpha), vec(&self.p))
     }
 }
 impl<T: Real> MstflStsmcGains<T> {
+    #[cfg_attr(not(feature = "stsmc"), allow(dead_code))]
     pub(crate) fn parse<const N: usize>(&self) -> Result<StsmcGains<T, N>, GainError> {
         StsmcGains::new(vec(&self.rho), vec(&self.lambda1), vec(&self.lambda2))
     }
 }
 impl<T: Real> MstflPdGains<T> {
+    #[cfg_attr(not(any(feature = "tdc", feature = "ctc")), allow(dead_code))]
     pub(crate) fn parse<const N: usize>(&self) -> Result<PdGains<T, N>, GainError> {
         PdGains::new(vec(&self.kp), vec(&self.kd))
     }
 }
 impl<T: Real> MstflPidGains<T> {
+    #[cfg_attr(not(feature = "pid"), allow(dead_code))]
     pub(crate) fn parse<const N: usize>(&self) -> Result<PidGains<T, N>, GainError> {
         PidGains::new(vec(&self.kp), vec(&self.ki), vec(&self.kd))
     }

@@ -10,7 +10,17 @@
 use crate::config::{MstflConfig, MstflNominal, MstflMstfltdcGains, MstflPdGains, MstflPidGains, Real, MstflStsmcGains, MSTFL_NOMINAL_CONSTANT_INERTIA, MSTFL_NOMINAL_SREX_RNEA};
 use crate::status::*;
 use crate::MSTFL_MAX_JOINTS;
-use mstfl_core::{Control, Ctc, GainError, Measurement, Mstfltdc, NominalModel, Output, Pid, Reference, Stsmc, Tdc};
+use mstfl_core::{Control, GainError, Measurement, NominalModel, Output, Reference};
+#[cfg(feature = "ctc")]
+use mstfl_core::Ctc;
+#[cfg(feature = "mstfltdc")]
+use mstfl_core::Mstfltdc;
+#[cfg(feature = "pid")]
+use mstfl_core::Pid;
+#[cfg(feature = "stsmc")]
+use mstfl_core::Stsmc;
+#[cfg(feature = "tdc")]
+use mstfl_core::Tdc;
 use nalgebra::SVector;
 
 /// `MstflOutput` term index of the sliding surface `s = ρe + ė`, rad/s.
@@ -101,6 +111,7 @@ pub extern "C" fn mstfl_law_name(law: u32) -> *const core::ffi::c_char {
 
 /// The gains of one law, as passed by C.
 #[derive(Clone, Copy)]
+#[allow(dead_code)] // a law's gains are never read when its feature is off
 pub(crate) enum LawGains<'a, T> {
     Mstfltdc(&'a MstflMstfltdcGains<T>),
     Stsmc(&'a MstflStsmcGains<T>),
@@ -123,22 +134,34 @@ impl<T> LawGains<'_, T> {
 
 /// One of the five controllers with `N` joints and nominal `M`.
 enum Laws<T: Real, const N: usize, M: NominalModel<T, N>> {
+    #[cfg(feature = "mstfltdc")]
     Mstfltdc(Mstfltdc<T, N, M>),
+    #[cfg(feature = "stsmc")]
     Stsmc(Stsmc<T, N, M>),
+    #[cfg(feature = "tdc")]
     Tdc(Tdc<T, N, M>),
+    #[cfg(feature = "ctc")]
     Ctc(Ctc<T, N, M>),
+    #[cfg(feature = "pid")]
     Pid(Pid<T, N, M>),
 }
 
 impl<T: Real, const N: usize, M: NominalModel<T, N>> Laws<T, N, M> {
-    fn build(gains: LawGains<'_, T>, config: &MstflConfig<T>, nominal: M) -> Result<Self, GainError> {
+    fn build(gains: LawGains<'_, T>, config: &MstflConfig<T>, nominal: M) -> Result<Self, BuildError> {
         let config = config.parse::<N>()?;
         Ok(match gains {
+            #[cfg(feature = "mstfltdc")]
             LawGains::Mstfltdc(g) => Laws::Mstfltdc(Mstfltdc::new(g.parse()?, nominal, config)?),
+            #[cfg(feature = "stsmc")]
             LawGains::Stsmc(g) => Laws::Stsmc(Stsmc::new(g.parse()?, nominal, config)?),
+            #[cfg(feature = "tdc")]
             LawGains::Tdc(g) => Laws::Tdc(Tdc::new(g.parse()?, nominal, config)?),
+            #[cfg(feature = "ctc")]
             LawGains::Ctc(g) => Laws::Ctc(Ctc::new(g.parse()?, nominal, config)?),
+            #[cfg(feature = "pid")]
             LawGains::Pid(g) => Laws::Pid(Pid::new(g.parse()?, nominal, config)?),
+            #[allow(unreachable_patterns)] // reachable when a law's feature is off
+            _ => return Err(BuildError::Unsupported(GainError { parameter: "law", joint: None, reason: "this law was left out of this build (cargo features mstfltdc, stsmc, tdc, ctc, pid)" })),
         })
     }
 
@@ -151,10 +174,15 @@ impl<T: Real, const N: usize, M: NominalModel<T, N>> Laws<T, N, M> {
         // SAFETY: forwarded contract.
         unsafe {
             match self {
+                #[cfg(feature = "mstfltdc")]
                 Laws::Mstfltdc(c) => step_n(c, a),
+                #[cfg(feature = "stsmc")]
                 Laws::Stsmc(c) => step_n(c, a),
+                #[cfg(feature = "tdc")]
                 Laws::Tdc(c) => step_n(c, a),
+                #[cfg(feature = "ctc")]
                 Laws::Ctc(c) => step_n(c, a),
+                #[cfg(feature = "pid")]
                 Laws::Pid(c) => step_n(c, a),
             }
         }
@@ -162,10 +190,15 @@ impl<T: Real, const N: usize, M: NominalModel<T, N>> Laws<T, N, M> {
 
     fn control(&mut self) -> &mut dyn Control<T, N> {
         match self {
+            #[cfg(feature = "mstfltdc")]
             Laws::Mstfltdc(c) => c,
+            #[cfg(feature = "stsmc")]
             Laws::Stsmc(c) => c,
+            #[cfg(feature = "tdc")]
             Laws::Tdc(c) => c,
+            #[cfg(feature = "ctc")]
             Laws::Ctc(c) => c,
+            #[cfg(feature = "pid")]
             Laws::Pid(c) => c,
         }
     }

@@ -6,6 +6,9 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+#[cfg(not(any(feature = "mstfltdc", feature = "stsmc", feature = "tdc", feature = "ctc", feature = "pid")))]
+compile_error!("mstfl-c needs at least one law: enable `mstfltdc`, `stsmc`, `tdc`, `ctc` or `pid` (the default `all-laws` enables all five)");
+
 #[cfg(not(any(feature = "rnea", feature = "joints-1", feature = "joints-2", feature = "joints-3", feature = "joints-4", feature = "joints-5", feature = "joints-6", feature = "joints-7", feature = "joints-8", feature = "joints-9", feature = "joints-10", feature = "joints-11", feature = "joints-12", feature = "joints-13", feature = "joints-14", feature = "joints-15", feature = "joints-16")))]
 compile_error!("mstfl-c needs at least one controller kind: enable `rnea` or a `joints-N` feature (the default `all-joints` enables all sixteen)");
 

@@ -94,9 +94,11 @@ pub const MSTFL_PARAM_VELOCITY: MstflParameter = 41;
 pub const MSTFL_PARAM_PAIRED_VELOCITY: MstflParameter = 42;
 /// `n_joints`: the joint count (a count left out of this build, see the `joints-N` cargo features).
 pub const MSTFL_PARAM_N_JOINTS: MstflParameter = 43;
+/// `law`: the control law (a law left out of this build, see the law cargo features).
+pub const MSTFL_PARAM_LAW: MstflParameter = 44;
 
 /// Number of parameter codes (`MSTFL_PARAM_UNKNOWN` included).
-pub const MSTFL_PARAM_COUNT: i32 = 44;
+pub const MSTFL_PARAM_COUNT: i32 = 45;
 
 /// The parameter names, indexed by code (NUL-terminated, as the core spells them).
 pub(crate) const PARAMETER_NAMES: [&core::ffi::CStr; MSTFL_PARAM_COUNT as usize] = [
@@ -144,4 +146,5 @@ pub(crate) const PARAMETER_NAMES: [&core::ffi::CStr; MSTFL_PARAM_COUNT as usize]
     c"velocity",
     c"paired_velocity",
     c"n_joints",
+    c"law",
 ];
