@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The C firmware beside the Rust firmware, as CI builds both (opt-level 3, fat LTO; the C
-# firmware's library with f32,rnea,panic-handler,joints-7, the Rust firmware with
+# firmware's library with f32,rnea,panic-handler,joints-7,mstfltdc, the Rust firmware with
 # --features rnea): flash and RAM by section (sections.sh), stack per step and guest
 # instructions per step from each firmware's QEMU run (-icount shift=7). Reads
 #   $CARGO_TARGET_DIR/firmware-c/compare.txt                   (examples/firmware-c/run.sh)
@@ -25,7 +25,7 @@ printf '%-6s %-16s %8s %8s %8s %6s %6s\n' opt variant .text .rodata flash .data 
 examples/firmware-c/sections.sh "$c_none" 3 "C no-controller" "$vectors"
 examples/firmware-c/sections.sh "$target/firmware-c/mstfl-firmware-c.elf" 3 "C mf+rnea" "$vectors"
 examples/firmware-c/sections.sh "$rust_elf" 3 "Rust mf+rnea" "$vectors"
-echo "(C: the library's five laws for 7 joints, f32, both nominals, no f64 entry points; Rust: MSTFLTDC only, both nominals, plus the SysTick demo; .bss of C includes the 7 KiB controller storage)"
+echo "(C: the library with MSTFLTDC for 7 joints, f32, both nominals, no f64 entry points; Rust: MSTFLTDC, both nominals, plus the SysTick demo; the .bss of C holds the 7 KiB controller storage)"
 
 echo "--- per step (QEMU mps2-an386, -icount shift=7: guest instructions, not cycles)"
 rust_cmp=$( (cd examples/firmware-cortex-m/host && CARGO_TARGET_DIR="$target/fw-host" cargo run -q --release --features rnea --bin compare -- \
