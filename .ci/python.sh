@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The Python package: a fresh venv, the wheel built by maturin and installed, pytest, the
+# The Python package as a registry serves it: a fresh venv, the sdist, the manylinux2014 wheel
+# built from it (auditwheel, twine), installed; pytest, the
 # step-vs-pin.rnea benchmark, and every notebook executed. Exits non-zero on any failure.
 #
 # Environment:
@@ -20,11 +21,41 @@ py="$venv/bin/python"
 "$py" -m pip install --quiet --disable-pip-version-check --upgrade pip
 "$py" -m pip install --quiet --disable-pip-version-check -r python/requirements-ci.txt
 
-stage "build the wheel (maturin build --release, abi3) and install it"
+stage "sdist (maturin sdist): what a registry serves as the source package"
+dist="$root/target/py-dist"
 wheels="$root/target/py-wheels"
-rm -rf "$wheels"
-(cd python && "$venv/bin/maturin" build --release --out "$wheels")
-"$py" -m pip install --quiet --disable-pip-version-check --force-reinstall "$wheels"/mstfl-*.whl
+rm -rf "$dist" "$wheels"
+(cd python && "$venv/bin/maturin" sdist --out "$dist")
+sdist=$(ls "$dist"/mstfl-*.tar.gz)
+
+stage "the wheel built from the sdist (pip wheel: maturin's PEP 517 backend, release, zig linker, manylinux2014)"
+# zig links against glibc 2.17's symbol versions whatever glibc this machine has, so the wheel
+# installs on every manylinux2014 system (RHEL/CentOS 7 and later, Debian 8+, Ubuntu 14.04+);
+# a native link on Debian 12 would require glibc 2.35. maturin checks the tag's symbol policy
+# while it builds; auditwheel checks it again below. --no-build-isolation: the venv's maturin
+# and ziglang (from requirements-ci.txt) build it. Its own target directory: the sources must
+# come from the sdist (cargo would otherwise take the repository build's artifacts as fresh:
+# maturin gives the sdist's files old timestamps), so a file missing from the sdist fails here.
+# No debug info (the wheel is stripped anyway): ~6-8 min on 2 cores.
+rm -rf "$root/target/sdist-build"
+PATH="$venv/bin:$PATH" CARGO_TARGET_DIR="$root/target/sdist-build" CARGO_PROFILE_RELEASE_DEBUG=0 \
+    MATURIN_PEP517_ARGS="--zig --compatibility manylinux2014" \
+    "$py" -m pip wheel --quiet --disable-pip-version-check --no-deps --no-build-isolation "$sdist" -w "$wheels"
+wheel=$(ls "$wheels"/mstfl-*.whl)
+case "$(basename "$wheel")" in
+    *-cp310-abi3-manylinux2014_x86_64.manylinux_2_17_x86_64.whl) ;;
+    *) echo "unexpected wheel tag: $(basename "$wheel")" >&2; exit 1 ;;
+esac
+
+stage "auditwheel show (manylinux_2_17) and twine check --strict (sdist and wheel)"
+shown=$("$venv/bin/auditwheel" show "$wheel" | tr -s ' \n' ' ')
+echo "$shown"
+grep -q 'is consistent with the following platform tag: "manylinux_2_17_x86_64"' <<<"$shown" \
+    || { echo "auditwheel does not accept the wheel as manylinux_2_17_x86_64" >&2; exit 1; }
+"$venv/bin/twine" check --strict "$sdist" "$wheel"
+
+stage "install the wheel built from the sdist (the test suite below runs against it)"
+"$py" -m pip install --quiet --disable-pip-version-check --force-reinstall "$wheel"
 # Import check from a neutral directory (python/mstfl has no compiled extension).
 (cd "$root/target" && "$py" -c "import mstfl, sys; print('mstfl', mstfl.__version__, 'from', mstfl.__file__)")
 

@@ -45,6 +45,7 @@
 //! prismatic joints, fixed joints, locked branches, massless links, point masses) and on
 //! every serial arm of `example-robot-data`, from the base to each tool frame.
 #![no_std]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 #![deny(missing_docs)]
 
 #[cfg(feature = "std")]
@@ -77,3 +78,8 @@ pub use srex::{AXIAL_GYRATION_FRACTION, Segment, SegmentParams, SrexParams, Subj
 #[cfg(feature = "std")]
 pub use urdf::UrdfError;
 pub use workspace::Workspace;
+
+/// The README's example, compiled and run as a doctest so it cannot drift.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctest;
