@@ -8,7 +8,7 @@
 # umbrella `mstfl` (integration tests, benches) and `mstfl-py` (it ships as the Python wheel).
 # Then checks that each package carries its README and mstfl-c its header and CMake files.
 #
-# Cost on 2 cores: ~5-9 min (every crate is verified in the dev profile without the workspace's
+# Cost on 2 cores: ~8 min (every crate is verified in the dev profile without the workspace's
 # opt-level overrides; debug info off to save link time).
 set -euo pipefail
 cd "$(dirname "$0")/.."
