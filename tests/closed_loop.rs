@@ -69,7 +69,7 @@ fn runs_are_deterministic_by_seed() {
 fn mcap_round_trip_of_a_run() {
     let r = short(ControllerSpec::Mstfltdc(MstflGains::paper()), Subject::A, 1, 0.25);
     let mut buf = std::io::Cursor::new(Vec::new());
-    let n = write_mcap(&r.recording, &mut buf, &McapOptions::default()).unwrap();
+    let n = write_mcap(&r.recording, None, &mut buf, &McapOptions::default()).unwrap();
     let msgs = read_mcap(buf.get_ref()).unwrap();
     assert_eq!(msgs.len() as u64, n);
     let torque: Vec<_> = msgs.iter().filter(|m| m.topic == "/torque").collect();

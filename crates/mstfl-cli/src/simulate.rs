@@ -10,7 +10,7 @@ use srex_report::atomic::{FileError, FileOp};
 use srex_report::plots::run_figure_jobs;
 use srex_report::reproduce::task_at_speed;
 use srex_report::run_dir::RunDir;
-use srex_report::{LogError, McapLog, McapOptions, write_csv};
+use srex_report::{LogError, McapLog, McapOptions, Scene, write_csv};
 use srex_sim::{
     BASELINE_PD_OMEGA, BASELINE_PID, ControllerSpec, DEFAULT_M_BAR_SCALE, JointSineTask, NominalSpec, ParameterError, PlantKind, Profile, RunConfig, RunOptions, RunResult, Sample, SensorConfig,
     Trajectory, TruthConfig, VelocitySource, run_metadata, run_with,
@@ -291,7 +291,7 @@ fn simulate(a: &SimulateArgs, cfg: &RunConfig, task: &(dyn Trajectory<7> + Sync)
         Some(d) => {
             let path = d.root().join(format!("{stem}.mcap"));
             let file = d.open(&path).map_err(|e| e.to_string())?;
-            Some((McapLog::<_, 7>::new(file, &run_metadata(cfg, task), &names, samples, &McapOptions::default()).map_err(|e| log_error(d, &path, e))?, path))
+            Some((McapLog::<_, 7>::new(file, &run_metadata(cfg, task), &names, samples, Some(&Scene::srex(&cfg.truth.params)), &McapOptions::default()).map_err(|e| log_error(d, &path, e))?, path))
         }
         None => None,
     };

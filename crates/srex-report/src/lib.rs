@@ -5,7 +5,8 @@
 //!
 //! | piece | items |
 //! |---|---|
-//! | logs | [`write_mcap`], [`write_mcap_file`], [`McapLog`] (streaming, flushed every [`FLUSH_INTERVAL_S`]), [`read_mcap`], [`read_mcap_prefix`] (a cut file), [`write_csv`], [`write_csv_file`], [`TOPICS`] |
+//! | logs | [`write_mcap`], [`write_mcap_file`], [`McapLog`] (streaming, flushed every [`FLUSH_INTERVAL_S`]), [`read_mcap`], [`read_mcap_prefix`] (a cut file), [`read_mcap_attachments`], [`write_csv`], [`write_csv_file`], [`TOPICS`], [`SCENE_TOPICS`] |
+//! | the 3-D scene (Foxglove's 3-D panel) | [`scene`]: [`Scene`] (frames, URDF, primitives; [`Scene::srex`], [`Scene::of_run`]) for the `/tf`, `/scene`, `/robot_description` topics and the URDF attachment |
 //! | files that are never half-written | [`atomic`]: temporary, `fsync`, rename; errors name the file |
 //! | run directories | [`run_dir`]: [`run_dir::RunDir`], the manifest written last, refusing or replacing a used directory |
 //! | JSON that keeps NaN and ±∞ | [`json`]: `"NaN"`, `"Infinity"`, `"-Infinity"` in every JSON written |
@@ -26,7 +27,11 @@ mod log;
 pub mod plots;
 pub mod reproduce;
 pub mod run_dir;
+pub mod scene;
 pub mod soak;
 
-pub use log::{CHUNK_SIZE_BYTES, FLUSH_INTERVAL_S, LogError, LoggedMessage, McapLog, McapOptions, TOPICS, read_mcap, read_mcap_prefix, write_csv, write_csv_file, write_mcap, write_mcap_file};
+pub use log::{
+    CHUNK_SIZE_BYTES, FLUSH_INTERVAL_S, LogError, LoggedAttachment, LoggedMessage, McapLog, McapOptions, SCENE_RATE_HZ, SCENE_SCHEMAS, SCENE_TOPICS, TOPICS, read_mcap, read_mcap_attachments, read_mcap_prefix, write_csv, write_csv_file, write_mcap, write_mcap_file,
+};
+pub use scene::Scene;
 pub use plots::RUN_FIGURES;

@@ -55,12 +55,15 @@
 
 use crate::atomic::{FileError, write_atomic};
 use crate::json::{self, number_schema};
+use crate::scene::{Scene, Stamp};
 use mcap::records::MessageHeader;
 use mcap::write::NoSeek;
 use mcap::{Compression, McapError, WriteOptions};
 use serde::Serialize;
 use serde_json::{Value, json};
+use srex_model::Workspace;
 use srex_sim::{Recording, RunMetadata, Sample};
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::fmt;
 use std::io::Write;
@@ -120,6 +123,10 @@ pub const FLUSH_INTERVAL_S: f64 = 0.25;
 /// `mcap` crate's default).
 pub const CHUNK_SIZE_BYTES: u64 = 1 << 20;
 
+/// Default [`McapOptions::scene_rate_hz`]: at most 60 `/tf` messages per second of
+/// simulated time.
+pub const SCENE_RATE_HZ: f64 = 60.0;
+
 /// Options of [`write_mcap`] and [`McapLog`].
 #[derive(Clone, Copy, Debug)]
 pub struct McapOptions {
@@ -131,16 +138,26 @@ pub struct McapOptions {
     /// [`FLUSH_INTERVAL_S`]; must be `> 0`; `+∞` closes chunks at [`CHUNK_SIZE_BYTES`] only).
     /// The worst-case loss of a killed run (module docs).
     pub flush_interval_s: f64,
+    /// Highest rate of the `/tf` messages, Hz of simulated time (default [`SCENE_RATE_HZ`];
+    /// must be `> 0`; `+∞` publishes every logged sample). Module docs: which samples.
+    pub scene_rate_hz: f64,
 }
 
 impl Default for McapOptions {
     fn default() -> Self {
-        Self { compression: Some(Compression::Zstd), decimate: 1, flush_interval_s: FLUSH_INTERVAL_S }
+        Self { compression: Some(Compression::Zstd), decimate: 1, flush_interval_s: FLUSH_INTERVAL_S, scene_rate_hz: SCENE_RATE_HZ }
     }
 }
 
-/// Topic names, in the order they are registered.
+/// Topic names of every log, in the order they are registered.
 pub const TOPICS: [&str; 6] = ["/metadata", "/joint_state", "/reference", "/torque", "/controller_terms", "/cartesian"];
+
+/// Topic names of the 3-D scene, registered after [`TOPICS`] when the log has a [`Scene`].
+pub const SCENE_TOPICS: [&str; 3] = ["/tf", "/scene", "/robot_description"];
+
+/// Schema names of [`SCENE_TOPICS`] (Foxglove's well-known `foxglove.*` schemas; the URDF as
+/// ROS's `std_msgs/String`, a single `data` string).
+pub const SCENE_SCHEMAS: [&str; 3] = ["foxglove.FrameTransforms", "foxglove.SceneUpdate", "std_msgs/String"];
 
 fn arr(n: usize, desc: &str) -> Value {
     json!({"type": "array", "items": number_schema("NaN, Infinity and -Infinity as strings"), "minItems": n, "maxItems": n, "description": desc})
@@ -206,14 +223,46 @@ struct TermsMsg<'a> {
     t: f64,
     terms: BTreeMap<&'a str, &'a [f64]>,
 }
+#[derive(Serialize)]
+struct Quat {
+    x: f64,
+    y: f64,
+    z: f64,
+    w: f64,
+}
+#[derive(Serialize)]
+struct FrameTransformMsg<'a> {
+    timestamp: Stamp,
+    parent_frame_id: &'a str,
+    child_frame_id: &'a str,
+    translation: Xyz,
+    rotation: Quat,
+}
+#[derive(Serialize)]
+struct FrameTransformsMsg<'a> {
+    transforms: Vec<FrameTransformMsg<'a>>,
+}
+
+/// The scene of a log and its `/tf` schedule.
+struct SceneLog<const N: usize> {
+    scene: Scene<N>,
+    ws: Workspace<f64, N>,
+    frames: Vec<(String, String)>,
+    rate: f64,
+    /// The next `/tf` is due at the first logged sample at or past this time, s.
+    next_t: f64,
+    /// The last sample pushed (logged or not), and whether its `/tf` was written.
+    last: Option<(f64, nalgebra::SVector<f64, N>, bool)>,
+}
 
 /// An MCAP log written sample by sample while a run runs (e.g. from the observer of
 /// [`srex_sim::run_with`]), with chunks flushed at [`McapOptions::flush_interval_s`] (module
 /// docs). [`McapLog::finish`] writes the summary section and hands the writer back.
 pub struct McapLog<W: Write, const N: usize> {
     mw: mcap::Writer<NoSeek<W>>,
-    ch: [u16; 6],
-    seq: [u32; 6],
+    ch: [u16; 9],
+    seq: [u32; 9],
+    scene: Option<Box<SceneLog<N>>>,
     names: Vec<String>,
     buf: Vec<u8>,
     count: u64,
@@ -226,11 +275,16 @@ pub struct McapLog<W: Write, const N: usize> {
 
 impl<W: Write, const N: usize> McapLog<W, N> {
     /// Starts a log on `w`: header, schemas, channels and the `/metadata` message
-    /// (`metadata` plus `joints = N`, `term_names`, `samples`), flushed at once so that even a
-    /// run killed before its first interval leaves them readable.
-    pub fn new(w: W, metadata: &RunMetadata, term_names: &[String], samples: usize, opts: &McapOptions) -> Result<Self, LogError> {
+    /// (`metadata` plus `joints = N`, `term_names`, `samples`); with a `scene`, also the
+    /// `/robot_description` and `/scene` messages and, after them, the URDF attachment. All
+    /// of it is flushed at once so that even a run killed before its first interval leaves
+    /// them readable.
+    pub fn new(w: W, metadata: &RunMetadata, term_names: &[String], samples: usize, scene: Option<&Scene<N>>, opts: &McapOptions) -> Result<Self, LogError> {
         if opts.flush_interval_s.is_nan() || opts.flush_interval_s <= 0.0 {
             return Err(LogError::Option(format!("flush_interval_s must be > 0 (got {})", opts.flush_interval_s)));
+        }
+        if opts.scene_rate_hz.is_nan() || opts.scene_rate_hz <= 0.0 {
+            return Err(LogError::Option(format!("scene_rate_hz must be > 0 (got {})", opts.scene_rate_hz)));
         }
         let mut mw = WriteOptions::new()
             .compression(opts.compression)
@@ -262,15 +316,32 @@ impl<W: Write, const N: usize> McapLog<W, N> {
             ("srex_sim.Cartesian", schema("srex_sim.Cartesian", json!({"t": t_prop(),
                 "x_d": xyz("desired tool position, m"), "x": xyz("actual tool position, m"), "cartesian_error": xyz("x - x_d, m")}))),
         ];
-        let mut ch = [0u16; 6];
+        let mut ch = [0u16; 9];
         for (j, (name, s)) in schemas.iter().enumerate() {
             let sid = mw.add_schema(name, "jsonschema", &serde_json::to_vec(s)?)?;
             ch[j] = mw.add_channel(sid, TOPICS[j], "json", &BTreeMap::new())?;
         }
+        if scene.is_some() {
+            let schemas = [crate::scene::frame_transforms_schema(), crate::scene::scene_update_schema(), crate::scene::string_schema()];
+            for (j, s) in schemas.iter().enumerate() {
+                let sid = mw.add_schema(SCENE_SCHEMAS[j], "jsonschema", &serde_json::to_vec(s)?)?;
+                ch[6 + j] = mw.add_channel(sid, SCENE_TOPICS[j], "json", &BTreeMap::new())?;
+            }
+        }
         let mut log = Self {
             mw,
             ch,
-            seq: [0; 6],
+            seq: [0; 9],
+            scene: scene.map(|sc| {
+                Box::new(SceneLog {
+                    scene: sc.clone(),
+                    ws: Workspace::new(),
+                    frames: sc.frames().into_iter().map(|(p, c)| (p.to_string(), c.to_string())).collect(),
+                    rate: opts.scene_rate_hz,
+                    next_t: 0.0,
+                    last: None,
+                })
+            }),
             names: term_names.to_vec(),
             buf: Vec::with_capacity(2048),
             count: 0,
@@ -288,8 +359,52 @@ impl<W: Write, const N: usize> McapLog<W, N> {
         }
         let bytes = serde_json::to_vec(&json::NonFinite(&meta))?;
         log.put(0, 0.0, &bytes)?;
+        if let Some(sc) = scene {
+            log.put_msg(8, 0.0, &json!({"data": sc.urdf()}))?;
+            log.put_msg(7, 0.0, &sc.scene_update())?;
+        }
         log.flush()?;
+        if let Some(sc) = scene {
+            let att = mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: format!("{}.urdf", sc.robot_name()),
+                media_type: "application/xml".into(),
+                data: Cow::Borrowed(sc.urdf().as_bytes()),
+            };
+            log.mw.attach(&att)?;
+            log.mw.flush()?;
+        }
         Ok(log)
+    }
+
+    /// Writes the `/tf` message of `q` at `t` unless a transform is not finite; true if
+    /// written.
+    fn put_tf(&mut self, t: f64, q: &nalgebra::SVector<f64, N>) -> Result<bool, LogError> {
+        let Some(sl) = self.scene.as_mut() else { return Ok(false) };
+        let Some(poses) = sl.scene.transforms(&mut sl.ws, q) else { return Ok(false) };
+        let sl = &**sl;
+        let transforms = sl
+            .frames
+            .iter()
+            .zip(&poses)
+            .map(|((p, c), iso)| {
+                let r = iso.rotation.coords;
+                FrameTransformMsg {
+                    timestamp: Stamp::of_ns(ns(t)),
+                    parent_frame_id: p,
+                    child_frame_id: c,
+                    translation: (&iso.translation.vector).into(),
+                    rotation: Quat { x: r.x, y: r.y, z: r.z, w: r.w },
+                }
+            })
+            .collect();
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        let r = json::to_writer(&mut buf, &FrameTransformsMsg { transforms });
+        let r = r.map_err(LogError::from).and_then(|_| self.put(6, t, &buf));
+        self.buf = buf;
+        r.map(|_| true)
     }
 
     fn put(&mut self, j: usize, t: f64, data: &[u8]) -> Result<(), LogError> {
@@ -320,6 +435,9 @@ impl<W: Write, const N: usize> McapLog<W, N> {
     pub fn push(&mut self, s: &Sample<'_, N>) -> Result<(), LogError> {
         let k = self.seen;
         self.seen += 1;
+        if let Some(sl) = self.scene.as_mut() {
+            sl.last = Some((s.t, s.q, false));
+        }
         if k % self.decimate != 0 {
             return Ok(());
         }
@@ -334,6 +452,13 @@ impl<W: Write, const N: usize> McapLog<W, N> {
         self.names = names;
         r?;
         self.put_msg(5, t, &CartesianMsg { t, x_d: (&s.x_d).into(), x: (&s.x).into(), cartesian_error: (&(s.x - s.x_d)).into() })?;
+        if self.scene.as_ref().is_some_and(|sl| k == 0 || t >= sl.next_t) && self.put_tf(t, &s.q)? {
+            if let Some(sl) = self.scene.as_mut() {
+                // The start of the next 1/rate bin (an unlimited rate: every logged sample).
+                sl.next_t = if sl.rate.is_finite() { ((t * sl.rate).floor() + 1.0) / sl.rate } else { f64::NEG_INFINITY };
+                sl.last = Some((t, s.q, true));
+            }
+        }
         if t >= self.next_flush_t {
             self.flush()?;
             self.next_flush_t = ((t / self.interval).floor() + 1.0) * self.interval;
@@ -354,6 +479,9 @@ impl<W: Write, const N: usize> McapLog<W, N> {
     /// Writes the last chunk and the summary section (indexes, statistics), flushes, and
     /// returns the number of messages and the writer.
     pub fn finish(mut self) -> Result<(u64, W), LogError> {
+        if let Some((t, q, false)) = self.scene.as_ref().and_then(|sl| sl.last) {
+            self.put_tf(t, &q)?;
+        }
         self.mw.finish()?;
         let count = self.count;
         let mut w = self.mw.into_inner().into_inner();
@@ -364,8 +492,8 @@ impl<W: Write, const N: usize> McapLog<W, N> {
 
 /// Write `rec` as MCAP to `w` (see the module docs for topics, schemas and chunks). Returns
 /// the number of messages written.
-pub fn write_mcap<const N: usize, W: Write>(rec: &Recording<N>, w: W, opts: &McapOptions) -> Result<u64, LogError> {
-    let mut log = McapLog::<W, N>::new(w, &rec.metadata, rec.term_names(), rec.len(), opts)?;
+pub fn write_mcap<const N: usize, W: Write>(rec: &Recording<N>, scene: Option<&Scene<N>>, w: W, opts: &McapOptions) -> Result<u64, LogError> {
+    let mut log = McapLog::<W, N>::new(w, &rec.metadata, rec.term_names(), rec.len(), scene, opts)?;
     for s in (0..rec.len()).map_while(|k| rec.sample(k)) {
         log.push(&s)?;
     }
@@ -374,8 +502,8 @@ pub fn write_mcap<const N: usize, W: Write>(rec: &Recording<N>, w: W, opts: &Mca
 
 /// Write `rec` as MCAP to the file `path` atomically ([`crate::atomic`]: a hidden temporary,
 /// `fsync`, rename; the error names the file).
-pub fn write_mcap_file<const N: usize>(rec: &Recording<N>, path: &std::path::Path, opts: &McapOptions) -> Result<u64, LogError> {
-    Ok(write_atomic(path, |f| write_mcap(rec, f, opts))?)
+pub fn write_mcap_file<const N: usize>(rec: &Recording<N>, scene: Option<&Scene<N>>, path: &std::path::Path, opts: &McapOptions) -> Result<u64, LogError> {
+    Ok(write_atomic(path, |f| write_mcap(rec, scene, f, opts))?)
 }
 
 /// One decoded MCAP message (for tests and tools).
@@ -407,6 +535,31 @@ pub fn read_mcap(bytes: &[u8]) -> Result<Vec<LoggedMessage>, LogError> {
     let mut out = Vec::new();
     for m in mcap::MessageStream::new(bytes)? {
         out.push(logged(m?)?);
+    }
+    Ok(out)
+}
+
+/// One attachment of an MCAP file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoggedAttachment {
+    /// Attachment name, e.g. `srex.urdf`.
+    pub name: String,
+    /// Media type, e.g. `application/xml`.
+    pub media_type: String,
+    /// Log time, ns.
+    pub log_time_ns: u64,
+    /// The bytes.
+    pub data: Vec<u8>,
+}
+
+/// Read every attachment of an MCAP file held in `bytes`, in file order. A file that is not
+/// a complete MCAP is an error.
+pub fn read_mcap_attachments(bytes: &[u8]) -> Result<Vec<LoggedAttachment>, LogError> {
+    let mut out = Vec::new();
+    for r in mcap::read::LinearReader::new(bytes)? {
+        if let mcap::records::Record::Attachment { header, data, .. } = r? {
+            out.push(LoggedAttachment { name: header.name, media_type: header.media_type, log_time_ns: header.log_time, data: data.into_owned() });
+        }
     }
     Ok(out)
 }

@@ -15,7 +15,7 @@
 
 use crate::plots::{DESIRED, MEASURED, Marker, PALETTE, ScatterGroup, ScatterPoint, run_figure_jobs, scatter_groups, torque_overlay};
 use crate::run_dir::RunDir;
-use crate::{McapOptions, write_csv, write_mcap};
+use crate::{McapOptions, Scene, write_csv, write_mcap};
 use mstfl_core::StsmcGains;
 use serde::Serialize;
 use srex_model::Subject;
@@ -419,7 +419,7 @@ pub fn write_run_files(dir: &mut RunDir, out: &Path, fig: &Path, stem: &str, lab
     if dir.cancelled() {
         return Ok(());
     }
-    dir.write(&out.join(format!("{stem}.mcap")), |f| write_mcap(recording, f, &McapOptions::default()))?;
+    dir.write(&out.join(format!("{stem}.mcap")), |f| write_mcap(recording, Some(&Scene::of_run(&recording.metadata)?), f, &McapOptions::default()))?;
     if dir.cancelled() {
         return Ok(());
     }

@@ -26,7 +26,7 @@ fn recording_of(duration_s: f64) -> Recording<7> {
 fn mcap_round_trip() {
     let rec = recording();
     let mut buf = std::io::Cursor::new(Vec::new());
-    let n = write_mcap(&rec, &mut buf, &McapOptions::default()).unwrap();
+    let n = write_mcap(&rec, None, &mut buf, &McapOptions::default()).unwrap();
     assert_eq!(n, 1 + 5 * rec.len() as u64);
     let msgs = read_mcap(buf.get_ref()).unwrap();
     assert_eq!(msgs.len() as u64, n);
@@ -57,7 +57,7 @@ fn mcap_round_trip() {
     assert_eq!(torque.data["tau"][1].as_f64().unwrap(), rec.tau[k][1]);
     // Decimated and uncompressed variants also read back.
     let mut b2 = std::io::Cursor::new(Vec::new());
-    let n2 = write_mcap(&rec, &mut b2, &McapOptions { compression: None, decimate: 10, ..McapOptions::default() }).unwrap();
+    let n2 = write_mcap(&rec, None, &mut b2, &McapOptions { compression: None, decimate: 10, ..McapOptions::default() }).unwrap();
     assert_eq!(n2, 1 + 5 * rec.len().div_ceil(10) as u64);
     assert_eq!(read_mcap(b2.get_ref()).unwrap().len() as u64, n2);
     assert!(read_mcap(b"not an mcap file").is_err());
@@ -119,7 +119,7 @@ fn same(a: f64, b: f64) -> bool {
 fn mcap_keeps_nan_and_infinities() {
     let rec = non_finite_recording();
     let mut buf = Vec::new();
-    write_mcap(&rec, &mut buf, &McapOptions::default()).unwrap();
+    write_mcap(&rec, None, &mut buf, &McapOptions::default()).unwrap();
     let msgs = read_mcap(&buf).unwrap();
     let pick = |topic: &str| -> Vec<&LoggedMessage> { msgs.iter().filter(|m| m.topic == topic).collect() };
     let (js, tq, terms, cart, refs) = (pick("/joint_state"), pick("/torque"), pick("/controller_terms"), pick("/cartesian"), pick("/reference"));
@@ -158,7 +158,7 @@ fn mcap_keeps_nan_and_infinities() {
 fn python_fixture_is_what_the_writer_writes() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../python/tests/data/nonfinite.mcap");
     let mut buf = Vec::new();
-    write_mcap(&non_finite_recording(), &mut buf, &McapOptions { compression: None, ..McapOptions::default() }).unwrap();
+    write_mcap(&non_finite_recording(), None, &mut buf, &McapOptions { compression: None, ..McapOptions::default() }).unwrap();
     if std::env::var_os("MSTFL_REGENERATE_FIXTURES").is_some() {
         std::fs::write(path, &buf).unwrap();
     }
@@ -186,7 +186,7 @@ fn a_log_killed_at_any_instant_keeps_every_message_before_its_last_flush() {
     let rec = recording_of(1.2);
     let opts = McapOptions::default();
     let out = Shared::default();
-    let mut log = McapLog::<_, 7>::new(out.clone(), &rec.metadata, rec.term_names(), rec.len(), &opts).unwrap();
+    let mut log = McapLog::<_, 7>::new(out.clone(), &rec.metadata, rec.term_names(), rec.len(), None, &opts).unwrap();
     let (mut seen_len, mut readable) = (usize::MAX, 0u64);
     let (mut worst_msgs, mut worst_s) = (0u64, 0.0f64);
     let mut last_readable_t = 0.0;
@@ -218,7 +218,7 @@ fn a_log_killed_at_any_instant_keeps_every_message_before_its_last_flush() {
     let (n, _) = log.finish().unwrap();
     let full = out.0.borrow().clone();
     let mut direct = Vec::new();
-    assert_eq!(write_mcap(&rec, &mut direct, &opts).unwrap(), n);
+    assert_eq!(write_mcap(&rec, None, &mut direct, &opts).unwrap(), n);
     assert!(full == direct, "streaming and write_mcap write the same bytes");
     assert_eq!(read_mcap(&full).unwrap().len() as u64, n);
 }
@@ -227,7 +227,7 @@ fn a_log_killed_at_any_instant_keeps_every_message_before_its_last_flush() {
 fn a_file_cut_anywhere_reads_back_as_a_prefix_of_its_messages() {
     let rec = recording_of(0.8);
     let mut full = Vec::new();
-    let n = write_mcap(&rec, &mut full, &McapOptions::default()).unwrap() as usize;
+    let n = write_mcap(&rec, None, &mut full, &McapOptions::default()).unwrap() as usize;
     let all = read_mcap(&full).unwrap();
     assert_eq!(all.len(), n);
     let mut rng = 0x9e37_79b9_7f4a_7c15u64;
@@ -280,7 +280,7 @@ fn a_full_disk_names_the_file_and_leaves_no_file_under_its_name() {
     std::fs::create_dir_all(&dir).unwrap();
     for budget in [0, 100, 5_000, 60_000] {
         let path = dir.join("run.mcap");
-        let e = srex_report::atomic::write_atomic(&path, |f| write_mcap(&rec, Budget { inner: f, budget }, &McapOptions::default())).unwrap_err();
+        let e = srex_report::atomic::write_atomic(&path, |f| write_mcap(&rec, None, Budget { inner: f, budget }, &McapOptions::default())).unwrap_err();
         assert_eq!(e.to_string(), format!("writing {}: No space left on device (os error 28)", path.display()), "budget {budget}");
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "budget {budget}: neither the file nor its temporary is left");
     }

@@ -206,7 +206,7 @@ fn run_logged(spec: &RunSpec, plan: &Plan, cancel: Option<&AtomicBool>, mcap: Op
         return run_with(&spec.config, task, RunOptions { cancel, ..RunOptions::default() }).map_err(|e| e.to_string());
     };
     let res = run_with(&spec.config, task, RunOptions { cancel, ..RunOptions::default() }).map_err(|e| e.to_string())?;
-    srex_report::atomic::write_atomic(path, |f| srex_report::write_mcap(&res.recording, f, &srex_report::McapOptions::default())).map_err(|e| e.to_string())?;
+    srex_report::atomic::write_atomic(path, |f| srex_report::write_mcap(&res.recording, Some(&srex_report::Scene::srex(&spec.config.truth.params)), f, &srex_report::McapOptions::default())).map_err(|e| e.to_string())?;
     Ok(res)
 }
 

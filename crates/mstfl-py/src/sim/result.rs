@@ -224,7 +224,7 @@ impl PyRunResult {
         };
         let opts = McapOptions { compression, decimate, ..McapOptions::default() };
         let rec = &self.0.recording;
-        py.detach(|| srex_report::write_mcap_file(rec, &path, &opts)).map_err(|e| log_error(py, &path, &e))
+        py.detach(|| srex_report::Scene::of_run(&rec.metadata).and_then(|scene| srex_report::write_mcap_file(rec, Some(&scene), &path, &opts))).map_err(|e| log_error(py, &path, &e))
     }
     /// Writes the run as CSV (one row per sample; non-finite values as NaN, inf, -inf), under
     /// its name only when complete, as `save_mcap`. Raises LogError naming the file.
