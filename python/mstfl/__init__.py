@@ -37,6 +37,7 @@ from ._mstfl import (
     STSMC_SWEEP_LAMBDA2,
     TERM_NAMES,
     TOPICS,
+    SCENE_TOPICS,
     TUNED_FAMILIES,
     Condition,
     Config,
@@ -141,6 +142,7 @@ __all__ = [
     "STSMC_SWEEP_LAMBDA2",
     "TERM_NAMES",
     "TOPICS",
+    "SCENE_TOPICS",
     "JOINT_SIGNALS",
     "RUN_FIGURES",
     # gains and controllers

@@ -73,6 +73,7 @@ __all__ = [
     "Subject",
     "TERM_NAMES",
     "TOPICS",
+    "SCENE_TOPICS",
     "Tdc",
     "TdeCondition",
     "TriangleTask",
@@ -112,6 +113,7 @@ STSMC_SWEEP_LAMBDA1: list[float]
 STSMC_SWEEP_LAMBDA2: list[float]
 TERM_NAMES: list[str]
 TOPICS: list[str]
+SCENE_TOPICS: list[str]
 JOINT_SIGNALS: list[str]
 RUN_FIGURES: list[str]
 PAPER_SAMPLE_PERIOD_S: float

@@ -224,7 +224,7 @@ def test_mcap_read_back(result, tmp_path):
             if channel.topic == "/torque":
                 torque.append([float(x) for x in json.loads(message.data)["tau"]])
     assert sum(counts.values()) == n
-    assert set(counts) == set(mstfl.TOPICS)
+    assert set(counts) == set(mstfl.TOPICS) | set(mstfl.SCENE_TOPICS)
     assert counts["/joint_state"] == len(result) // 2
     assert first["/metadata"]["controller"] == "MSTFLTDC"
     # Every value reads back exactly (shortest round-trip JSON numbers), decimated by 2.
@@ -239,6 +239,63 @@ def test_mcap_read_back(result, tmp_path):
         result.save_mcap(tmp_path / "missing-dir" / "x.mcap")
     assert isinstance(ei.value, OSError) and "x.mcap" in str(ei.value) and ei.value.filename.endswith("x.mcap")
     assert not str(ei.value).startswith("[Errno"), str(ei.value)  # the message, not OSError's errno form
+
+
+def test_mcap_scene_is_pinocchio_forward_kinematics_of_its_urdf(tmp_path):
+    """The /tf transforms of a run's MCAP, composed from base_link, are Pinocchio's FK of the
+    attached URDF at the recorded q (an independent reference), at <= 60 Hz of sim time."""
+    pin = pytest.importorskip("pinocchio")
+    from mcap.reader import make_reader
+
+    r = mstfl.simulate(cfg(duration_s=0.5))
+    path = tmp_path / "run.mcap"
+    r.save_mcap(path)
+    tfs, scenes = [], []
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        attachments = list(reader.iter_attachments())
+        for schema, channel, message in reader.iter_messages():
+            if channel.topic == "/tf":
+                assert schema.name == "foxglove.FrameTransforms" and schema.encoding == "jsonschema"
+                tfs.append((message.log_time, json.loads(message.data)))
+            elif channel.topic == "/scene":
+                scenes.append(json.loads(message.data))
+    assert [(a.name, a.media_type) for a in attachments] == [("srex.urdf", "application/xml")]
+    model = pin.buildModelFromXML(attachments[0].data.decode())
+    data = model.createData()
+    assert model.nq == 7
+    dt = mstfl.PAPER_SAMPLE_PERIOD_S
+    times = [t * 1e-9 for t, _ in tfs]
+    assert times[0] == 0.0 and abs(times[-1] - r.t[-1]) < 1e-9, "the first and the last sample"
+    bins = [int(np.floor(t * 60.0 + 1e-9)) for t in times[:-1]]
+    assert bins == sorted(set(bins)), "at most one /tf per 1/60 s"
+    worst = 0.0
+    for log_time, msg in tfs:
+        k = round(log_time * 1e-9 / dt)
+        pin.framesForwardKinematics(model, data, np.asarray(r.q[k]))
+        rel = {}
+        for tf in msg["transforms"]:
+            t, q = tf["translation"], tf["rotation"]
+            ns = tf["timestamp"]["sec"] * 10**9 + tf["timestamp"]["nsec"]
+            assert ns == log_time
+            rot = pin.Quaternion(q["w"], q["x"], q["y"], q["z"]).toRotationMatrix()
+            rel[tf["child_frame_id"]] = (tf["parent_frame_id"], pin.SE3(rot, np.array([t["x"], t["y"], t["z"]])))
+        assert {"link1", "link7", "tool", "upper_arm", "forearm", "hand"} <= set(rel)
+        for name in rel:
+            pose, frame = pin.SE3.Identity(), name
+            while frame != "base_link":
+                parent, p = rel[frame]
+                pose, frame = p * pose, parent
+            assert model.existFrame(name), name
+            ref = data.oMf[model.getFrameId(name)]
+            err = max(np.abs(pose.translation - ref.translation).max(), np.abs(pose.rotation - ref.rotation).max())
+            worst = max(worst, err)
+            assert err < 1e-12, (k, name, err)
+    # /scene: once, every entity on a frame of /tf or the base.
+    assert len(scenes) == 1
+    frames = set(rel) | {"base_link"}
+    assert {e["frame_id"] for e in scenes[0]["entities"]} == frames
+    assert all(e["frame_locked"] for e in scenes[0]["entities"])
 
 
 DATA = pathlib.Path(__file__).parent / "data"

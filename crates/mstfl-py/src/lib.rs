@@ -81,6 +81,7 @@ mod _mstfl {
         m.add("TERM_NAMES", mstfl_core::Output::<f64, 7>::TERM_NAMES.to_vec())?;
         m.add("JOINT_SIGNALS", srex_sim::JOINT_SIGNALS.iter().map(|s| s.0).collect::<Vec<_>>())?;
         m.add("TOPICS", srex_report::TOPICS.to_vec())?;
+        m.add("SCENE_TOPICS", srex_report::SCENE_TOPICS.to_vec())?;
         m.add("RUN_FIGURES", srex_report::RUN_FIGURES.to_vec())?;
         m.add("PAPER_SAMPLE_PERIOD_S", mstfl_core::PAPER_SAMPLE_PERIOD_S)?;
         let profiles: Vec<&str> = srex_sim::Profile::ALL.iter().map(|p| p.name()).collect();

@@ -15,6 +15,27 @@
 //! | `/controller_terms` | `srex_sim.ControllerTerms` | `t`; `terms`: an object with one array per term name (mstfl-core `Output::TERM_NAMES`) |
 //! | `/cartesian` | `srex_sim.Cartesian` | `t`; `x_d`, `x`, `cartesian_error` (`x − x_d`): objects `{x, y, z}` in m, base frame |
 //!
+//! With a [`Scene`] (every run the project writes: `mstfl simulate`, the reproductions, the
+//! sweep, Python's `RunResult.save_mcap`) the log also carries the 3-D scene for Foxglove's
+//! 3-D panel ([`SCENE_TOPICS`]; frames, equations and primitives in [`crate::scene`]):
+//!
+//! | topic | schema | fields |
+//! |---|---|---|
+//! | `/robot_description` | `std_msgs/String` | one message at `t = 0`: `data`, the URDF text (link names = frame names) |
+//! | `/scene` | `foxglove.SceneUpdate` | one message at `t = 0`: `entities`, one per frame, `frame_locked`, lifetime 0 (forever): spheres at the joints, cylinders along the links and the subject's segments, m |
+//! | `/tf` | `foxglove.FrameTransforms` | `transforms`: `{timestamp {sec, nsec}, parent_frame_id, child_frame_id, translation {x, y, z} m, rotation {x, y, z, w}}` for every frame, from the FK of the sample's true `q` |
+//!
+//! and the URDF as the attachment `<robot>.urdf` (`srex.urdf`, media type `application/xml`,
+//! log time 0), written right after the first chunk. `/tf` is not written for every sample:
+//! at 800 Hz that is 13 times what a 3-D view redraws. It is written for the first logged
+//! sample, then for the first logged sample at or past the start of each next bin of
+//! `1 / `[`McapOptions::scene_rate_hz`] s of simulated time (default [`SCENE_RATE_HZ`] = 60
+//! Hz: one message per 1/60 s bin, at the paper's 1.25 ms every 13th or 14th sample), and
+//! for the last sample pushed (even one `decimate` left out). A sample whose poses are not
+//! finite has none ([`crate::scene`]: a diverged run's view stops at its last finite pose);
+//! the next finite sample takes its place. `/tf`, `/scene` and `/robot_description` follow
+//! the same chunks and flushes as the other topics.
+//!
 //! Field names are the simulator's signal names ([`srex_sim::JOINT_SIGNALS`],
 //! [`srex_sim::CARTESIAN_SIGNALS`]), the same as the CSV columns and the Python attributes.
 //!
@@ -42,7 +63,7 @@
 //! uncompressed. A process killed at any instant (`SIGKILL`, a crash) therefore leaves a file
 //! whose complete chunks hold every message up to the last flush; what is lost is the open
 //! chunk: at most one flush interval of samples (0.25 s, 200 samples of 5 messages at the
-//! paper's 1.25 ms period; fewer when the 1 MiB limit closes chunks first, e.g. at
+//! paper's 1.25 ms period, and with a scene the interval's `/tf` messages, 15 at 60 Hz; fewer when the 1 MiB limit closes chunks first, e.g. at
 //! `sample_period_s` below about 0.5 ms). A file cut inside a chunk (a kill during the chunk's
 //! write) loses that chunk instead; the earlier ones are intact. Read such a file with a
 //! streaming reader (Rust [`read_mcap_prefix`]; Python

@@ -306,3 +306,74 @@ fn the_scene_of_a_run_follows_its_subject_label() {
     let e = Scene::new(srex_model::srex(&params()), "x", vec![seg]).unwrap_err();
     assert!(e.to_string().contains("segments[0].name"), "{e}");
 }
+
+/// `docs/foxglove-layout.json` names topics, fields and frames that a run's MCAP has.
+#[test]
+fn the_foxglove_layout_names_what_the_log_holds() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/foxglove-layout.json")).unwrap();
+    let layout: Value = serde_json::from_str(&text).unwrap();
+    let rec = recording(10, |k| q_at(k as f64 * DT));
+    let msgs = read_mcap(&write(&rec, &Scene::srex(&params()), &McapOptions::default())).unwrap();
+    let first = |topic: &str| msgs.iter().find(|m| m.topic == topic).unwrap_or_else(|| panic!("layout topic {topic} is not in the log"));
+    let panels = layout["configById"].as_object().unwrap();
+    let mut plotted = 0;
+    for (id, cfg) in panels {
+        if id.starts_with("Plot!") {
+            for p in cfg["paths"].as_array().unwrap() {
+                // `/topic.field[i]`
+                let v = p["value"].as_str().unwrap();
+                let (topic, rest) = v[1..].split_once('.').map(|(t, r)| (format!("/{t}"), r)).unwrap();
+                let (field, index) = rest.trim_end_matches(']').split_once('[').unwrap();
+                let value = &first(&topic).data[field][index.parse::<usize>().unwrap()];
+                assert!(value.is_number(), "{v} is a number of the log, got {value}");
+                plotted += 1;
+            }
+        } else if id.starts_with("3D!") {
+            assert_eq!(cfg["followTf"], "base_link");
+            for topic in cfg["topics"].as_object().unwrap().keys() {
+                assert!(SCENE_TOPICS.contains(&topic.as_str()));
+                first(topic);
+            }
+        } else if id.starts_with("RawMessages!") {
+            first(cfg["topicPath"].as_str().unwrap());
+        }
+    }
+    assert_eq!(plotted, 2 * 7 + 7, "q and q_d of every joint, and tau");
+    // The layout tree holds exactly the configured panels.
+    fn leaves(v: &Value, out: &mut Vec<String>) {
+        match v {
+            Value::String(s) => out.push(s.clone()),
+            Value::Object(m) => ["first", "second"].iter().for_each(|k| leaves(&m[*k], out)),
+            _ => panic!("layout node {v}"),
+        }
+    }
+    let mut ids = Vec::new();
+    leaves(&layout["layout"], &mut ids);
+    ids.sort();
+    assert_eq!(ids, panels.keys().cloned().collect::<Vec<_>>());
+}
+
+/// The cost of the scene in a 20 s run's MCAP (the paper's setting, subject A, MSTFLTDC on
+/// the triangle task, default options). `cargo test --release -p srex-report --test scene --
+/// --ignored --nocapture mcap_size`.
+#[test]
+#[ignore = "a 20 s simulation: run in release"]
+fn mcap_size_of_a_20_s_run_with_and_without_the_scene() {
+    let mut cfg = RunConfig::paper(Subject::A, ControllerSpec::Mstfltdc(mstfl_core::MstflGains::paper()), 1);
+    cfg.duration_s = Some(20.0);
+    let task = srex_report::reproduce::task_at_speed(1).unwrap();
+    let res = srex_sim::run(&cfg, &task).unwrap();
+    let (mut plain, mut with) = (Vec::new(), Vec::new());
+    let n0 = write_mcap(&res.recording, None, &mut plain, &McapOptions::default()).unwrap();
+    let n1 = write_mcap(&res.recording, Some(&Scene::srex(&cfg.truth.params)), &mut with, &McapOptions::default()).unwrap();
+    let tf = read_mcap(&with).unwrap().iter().filter(|m| m.topic == "/tf").count();
+    println!(
+        "20 s run, {} samples: without the scene {} bytes ({n0} messages), with it {} bytes ({n1} messages, {tf} on /tf): +{} bytes (+{:.1} %)",
+        res.recording.len(),
+        plain.len(),
+        with.len(),
+        with.len() - plain.len(),
+        100.0 * (with.len() as f64 / plain.len() as f64 - 1.0)
+    );
+    assert_eq!(tf, 20 * 60 + 1, "one per 1/60 s and the last sample");
+}

@@ -210,7 +210,9 @@ impl PyRunResult {
         self.0.recording.len()
     }
     /// Writes the run as MCAP (topics `TOPICS`, JSON messages; NaN, +inf and -inf as the
-    /// strings "NaN", "Infinity", "-Infinity", which `float()` reads back): every
+    /// strings "NaN", "Infinity", "-Infinity", which `float()` reads back) with the 3-D scene
+    /// (`SCENE_TOPICS`: `/tf` as foxglove.FrameTransforms at most 60 per simulated second,
+    /// `/scene`, `/robot_description`, and the URDF attachment `srex.urdf`): every
     /// `decimate`-th sample, chunks compressed with "zstd" (default) or None and closed every
     /// 0.25 s of simulated time. The file appears under its name only when complete (it is
     /// written to a hidden temporary beside it, synced, then renamed). Returns the number of
