@@ -91,12 +91,19 @@ fn simulate_stopped_by_sigint_or_sigterm_closes_its_log_and_says_interrupted() {
         assert_eq!((m.status.as_str(), m.signal.as_deref()), ("interrupted", Some(name)));
         assert!(files_under(&dir).iter().all(|f| !is_partial(f)), "a graceful stop leaves no temporary: {:?}", files_under(&dir));
         // The log is a complete (indexed) MCAP holding every sample up to the one the run
-        // stopped after: the metadata, then 5 messages per sample at t = k·t_s, k = 0, 1, …
+        // stopped after: the metadata, then 5 messages per sample at t = k·t_s, k = 0, 1, …,
+        // and the 3-D scene: /robot_description and /scene once, /tf at most 60 per second
+        // of simulated time plus the last sample.
         let got = messages(&dir.join("mstfltdc.mcap"));
         let samples = m.details["samples"].as_u64().unwrap() as usize;
-        assert_eq!(got.len(), 1 + 5 * samples, "trial {trial}");
-        assert_eq!(m.details["mcap_messages"].as_u64(), Some(got.len() as u64));
+        let count = |topic: &str| got.iter().filter(|m| m.topic == topic).count();
+        let scene = got.iter().filter(|m| srex_report::SCENE_TOPICS.contains(&m.topic.as_str())).count();
+        assert_eq!(got.len() - scene, 1 + 5 * samples, "trial {trial}");
+        assert_eq!((count("/robot_description"), count("/scene")), (1, 1), "trial {trial}");
         let ts = m.config["arguments"]["sample_period"].as_f64().unwrap();
+        let tf = count("/tf") as f64;
+        assert!(tf >= 1.0 && tf <= (samples as f64 * ts * srex_report::SCENE_RATE_HZ).floor() + 2.0, "trial {trial}: {tf} /tf messages for {samples} samples");
+        assert_eq!(m.details["mcap_messages"].as_u64(), Some(got.len() as u64));
         let t: Vec<f64> = got.iter().filter(|m| m.topic == "/joint_state").map(|m| m.data["t"].as_f64().unwrap()).collect();
         assert!(t.iter().enumerate().all(|(k, &t)| t == k as f64 * ts), "trial {trial}: consecutive samples from t = 0");
         assert_eq!(got[0].topic, "/metadata");

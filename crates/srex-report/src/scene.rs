@@ -264,7 +264,7 @@ fn pose_json(p: &Isometry3<f64>) -> Value {
 /// for a tip at the origin.
 fn cylinder(tip: &Vector3<f64>, r: f64, color: &[f64; 4]) -> Option<Value> {
     let len = tip.norm();
-    if !(len > 1e-9) {
+    if len.is_nan() || len <= 1e-9 {
         return None;
     }
     let rot = UnitQuaternion::rotation_between(&Vector3::z(), tip).unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::x_axis(), core::f64::consts::PI));
