@@ -28,7 +28,7 @@
 //! and the URDF as the attachment `<robot>.urdf` (`srex.urdf`, media type `application/xml`,
 //! log time 0), written right after the first chunk. `/tf` is not written for every sample:
 //! at 800 Hz that is 13 times what a 3-D view redraws. It is written for the first logged
-//! sample, then for the first logged sample at or past the start of each next bin of
+//! sample, then for the first logged sample of each later bin `⌊t · rate⌋` of
 //! `1 / `[`McapOptions::scene_rate_hz`] s of simulated time (default [`SCENE_RATE_HZ`] = 60
 //! Hz: one message per 1/60 s bin, at the paper's 1.25 ms every 13th or 14th sample), and
 //! for the last sample pushed (even one `decimate` left out). A sample whose poses are not
@@ -270,8 +270,8 @@ struct SceneLog<const N: usize> {
     ws: Workspace<f64, N>,
     frames: Vec<(String, String)>,
     rate: f64,
-    /// The next `/tf` is due at the first logged sample at or past this time, s.
-    next_t: f64,
+    /// Bin `floor(t · rate)` of the last `/tf` (the next is due in a later bin).
+    last_bin: f64,
     /// The last sample pushed (logged or not), and whether its `/tf` was written.
     last: Option<(f64, nalgebra::SVector<f64, N>, bool)>,
 }
@@ -359,7 +359,7 @@ impl<W: Write, const N: usize> McapLog<W, N> {
                     ws: Workspace::new(),
                     frames: sc.frames().into_iter().map(|(p, c)| (p.to_string(), c.to_string())).collect(),
                     rate: opts.scene_rate_hz,
-                    next_t: 0.0,
+                    last_bin: f64::NEG_INFINITY,
                     last: None,
                 })
             }),
@@ -473,10 +473,11 @@ impl<W: Write, const N: usize> McapLog<W, N> {
         self.names = names;
         r?;
         self.put_msg(5, t, &CartesianMsg { t, x_d: (&s.x_d).into(), x: (&s.x).into(), cartesian_error: (&(s.x - s.x_d)).into() })?;
-        if self.scene.as_ref().is_some_and(|sl| k == 0 || t >= sl.next_t) && self.put_tf(t, &s.q)? {
+        // Due in a later 1/rate bin than the last /tf (an unlimited rate: every logged sample).
+        let bin = |sl: &SceneLog<N>| if sl.rate.is_finite() { (t * sl.rate).floor() } else { k as f64 };
+        if self.scene.as_ref().is_some_and(|sl| bin(sl) > sl.last_bin) && self.put_tf(t, &s.q)? {
             if let Some(sl) = self.scene.as_mut() {
-                // The start of the next 1/rate bin (an unlimited rate: every logged sample).
-                sl.next_t = if sl.rate.is_finite() { ((t * sl.rate).floor() + 1.0) / sl.rate } else { f64::NEG_INFINITY };
+                sl.last_bin = bin(sl);
                 sl.last = Some((t, s.q, true));
             }
         }
