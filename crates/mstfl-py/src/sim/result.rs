@@ -210,7 +210,9 @@ impl PyRunResult {
         self.0.recording.len()
     }
     /// Writes the run as MCAP (topics `TOPICS`, JSON messages; NaN, +inf and -inf as the
-    /// strings "NaN", "Infinity", "-Infinity", which `float()` reads back): every
+    /// strings "NaN", "Infinity", "-Infinity", which `float()` reads back) with the 3-D scene
+    /// (`SCENE_TOPICS`: `/tf` as foxglove.FrameTransforms at most 60 per simulated second,
+    /// `/scene`, `/robot_description`, and the URDF attachment `srex.urdf`): every
     /// `decimate`-th sample, chunks compressed with "zstd" (default) or None and closed every
     /// 0.25 s of simulated time. The file appears under its name only when complete (it is
     /// written to a hidden temporary beside it, synced, then renamed). Returns the number of
@@ -224,7 +226,7 @@ impl PyRunResult {
         };
         let opts = McapOptions { compression, decimate, ..McapOptions::default() };
         let rec = &self.0.recording;
-        py.detach(|| srex_report::write_mcap_file(rec, &path, &opts)).map_err(|e| log_error(py, &path, &e))
+        py.detach(|| srex_report::Scene::of_run(&rec.metadata).and_then(|scene| srex_report::write_mcap_file(rec, Some(&scene), &path, &opts))).map_err(|e| log_error(py, &path, &e))
     }
     /// Writes the run as CSV (one row per sample; non-finite values as NaN, inf, -inf), under
     /// its name only when complete, as `save_mcap`. Raises LogError naming the file.
