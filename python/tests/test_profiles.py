@@ -228,17 +228,16 @@ def test_srex_runs_deterministically_and_reports_its_profile(srex_result):
 
 
 def _cli():
-    """The `mstfl` binary: $MSTFL_CLI, else on PATH, else in the cargo target directory."""
+    """The `mstfl` binary: $MSTFL_CLI, else on PATH, else the newest cargo build (release or
+    debug) in the target directory (an older release build left behind must not win)."""
     if os.environ.get("MSTFL_CLI"):
         return os.environ["MSTFL_CLI"]
     if shutil.which("mstfl"):
         return shutil.which("mstfl")
     target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
-    for profile in ("release", "debug"):
-        exe = target / profile / "mstfl"
-        if exe.is_file() and os.access(exe, os.X_OK):
-            return str(exe)
-    return None
+    found = [target / p / "mstfl" for p in ("release", "debug") if (target / p / "mstfl").is_file() and os.access(target / p / "mstfl", os.X_OK)]
+    newest = max(found, key=lambda p: p.stat().st_mtime, default=None)
+    return None if newest is None else str(newest)
 
 
 def _cli_json(text):
