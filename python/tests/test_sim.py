@@ -372,7 +372,12 @@ def test_killed_simulate_leaves_a_log_whose_complete_chunks_read(tmp_path):
         except Exception as e:  # the cut: the first incomplete record ends the read
             print(f"read ended at the cut: {type(e).__name__}: {e}")
     assert topics[0] == "/metadata"
-    assert len(topics) == 1 + 5 * len(times), "whole samples only"
+    # The metadata, 5 messages per sample, and the 3-D scene: /robot_description and /scene
+    # once, /tf at most SCENE_RATE_HZ (60) per second of simulated time (one per 1/60 s bin).
+    scene = [t for t in topics if t in mstfl.SCENE_TOPICS]
+    assert len(topics) - len(scene) == 1 + 5 * len(times), "whole samples only"
+    assert (scene.count("/robot_description"), scene.count("/scene")) == (1, 1)
+    assert 1 <= scene.count("/tf") <= int(times[-1] * 60) + 2, scene.count("/tf")
     assert len(times) >= 200, "the first 0.25 s chunk was flushed"
     np.testing.assert_array_equal(np.array(times), np.arange(len(times)) * mstfl.PAPER_SAMPLE_PERIOD_S)
     print(f"{len(times)} samples ({times[-1]:.4f} s) readable after SIGKILL")
