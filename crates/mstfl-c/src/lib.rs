@@ -86,3 +86,27 @@ fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
         core::hint::spin_loop();
     }
 }
+
+#[cfg(all(test, feature = "std"))]
+mod tests {
+    use super::guard;
+    use crate::{MSTFL_STATUS_OK, MSTFL_STATUS_PANIC, MstflStatus};
+
+    /// The last line of defence works in the profile the host libraries are built with
+    /// (unwinding, not `panic = "abort"`): a panic inside a guarded entry point becomes
+    /// `MSTFL_STATUS_PANIC` instead of unwinding into C (undefined behaviour) or aborting.
+    #[test]
+    fn a_panic_inside_an_entry_point_becomes_the_panic_status() {
+        let hook = std::panic::take_hook();
+        std::panic::set_hook(std::boxed::Box::new(|_| {})); // keep the expected panic's message out of the test log
+        let caught = guard(MSTFL_STATUS_PANIC, || -> MstflStatus { panic!("injected") });
+        let indexed = guard(MSTFL_STATUS_PANIC, || -> MstflStatus {
+            let v: [i32; 2] = [MSTFL_STATUS_OK, MSTFL_STATUS_OK];
+            v[std::hint::black_box(5)] // an out-of-bounds index: the panic a bug would cause
+        });
+        std::panic::set_hook(hook);
+        assert_eq!(caught, MSTFL_STATUS_PANIC);
+        assert_eq!(indexed, MSTFL_STATUS_PANIC);
+        assert_eq!(guard(MSTFL_STATUS_PANIC, || MSTFL_STATUS_OK), MSTFL_STATUS_OK, "a normal return passes through");
+    }
+}
