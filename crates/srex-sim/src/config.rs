@@ -155,9 +155,13 @@ impl NominalSpec {
     }
 }
 
-/// Default `M̄` scale of the model-free nominal. The armature `J_m n²` dominates SREx's
-/// diagonal inertia, so the full diagonal keeps the TDE spectral radius well below 1 (see
-/// the `tde_condition` test and `mstfl check-gains`); 1.0 is the default.
+/// Default `M̄` scale of the model-free nominal (the paper's choice: the full diagonal). The
+/// armature `J_m n²` dominates SREx's diagonal inertia, so without delay the TDE loop's worst
+/// spectral radius over the sampled workspace is 0.923 at this scale (below 1, with a margin
+/// of only 0.077: `mstfl check-gains --delay-samples 0 --json`, `tde.worst_radius`). With one
+/// control period of actuation delay (the `srex` profile's timing) it is 1.135 and the
+/// condition fails (`--delay-samples 1`; recommended scale there: `tde.recommended_scale`):
+/// use the `recommended` nominal under delay, not this default.
 pub const DEFAULT_M_BAR_SCALE: f64 = 1.0;
 
 /// The controller side of a run: gains, nominal model and the `ĥ` low-pass — what a
