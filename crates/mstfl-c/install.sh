@@ -19,9 +19,14 @@ mkdir -p "$1"
 prefix=$(cd "$1" && pwd)
 target=${CARGO_TARGET_DIR:-$root/target}
 version=$(sed -n 's/^version = "\(.*\)"/\1/p' "$root/Cargo.toml" | head -1)
-# What the Rust standard library in the static library needs from the system, from
-# `cargo rustc -p mstfl-c --crate-type staticlib -- --print native-static-libs` (Linux, glibc).
-private_libs="-lgcc_s -lutil -lrt -lpthread -lm -ldl -lc"
+# What the Rust standard library in the static library needs from the system (the library
+# itself links nothing else): asked of this toolchain with an empty std staticlib
+# (`rustc --print native-static-libs`, about a second), so the list is right for this host's
+# C library (glibc: -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc; musl and others differ).
+probe=$(mktemp -d)
+trap 'rm -rf "$probe"' EXIT
+private_libs=$(${RUSTC:-rustc} --edition 2021 --crate-type staticlib --crate-name mstfl_probe --print native-static-libs --out-dir "$probe" - </dev/null 2>&1 | sed -n 's/.*native-static-libs: //p' | head -1)
+[ -n "$private_libs" ] || { echo "install.sh: rustc did not print the native libraries a static library needs" >&2; exit 1; }
 
 if [ -z "${MSTFL_NO_BUILD:-}" ]; then
     (cd "$root" && cargo build -q --release -p mstfl-c)
