@@ -1,8 +1,11 @@
 //! Sweep throughput: the cost of one sweep run (20 s of the triangle task: its 15 s lap, then
 //! 5 s holding; 16 000 control periods; `srex_sweep::run_one`:
 //! the run, its metrics, the gain and TDE verdicts, the row) on both plants and both profiles,
-//! and a local sweep of 8 runs on 1 and on 2 threads (the scaling of the rayon pool; parts,
-//! status file and all, into a fresh directory per iteration).
+//! and a local sweep of 8 such 20 s runs (`srex`, analytic) on 1 and on 2 threads (the scaling
+//! of the rayon pool; plan, parts, status file and all, into a fresh directory per iteration).
+//! The runs are the 20 s triangle the throughput target is stated for: with 2 s runs the
+//! sweep's fixed cost (the plan, the directory, the thread pool) weighs as much as the runs and
+//! the ratio measures it instead of the pool.
 //!
 //! Runs per second per core = 1 / the median of `sweep_run/*`. The 1 → 2 core scaling is the
 //! ratio of the medians of `sweep_local_8/threads_1` and `.../threads_2` of the same run.
@@ -50,8 +53,8 @@ fn one_run(c: &mut Criterion) {
 
 fn local_scaling(c: &mut Criterion) {
     let mut g = c.benchmark_group("sweep_local_8");
-    g.sample_size(10).measurement_time(Duration::from_secs(30)).warm_up_time(Duration::from_secs(1));
-    let s = spec("srex", "analytic", 8, Some(2.0));
+    g.sample_size(10).measurement_time(Duration::from_secs(60)).warm_up_time(Duration::from_secs(1));
+    let s = spec("srex", "analytic", 8, Some(20.0));
     let base = std::env::temp_dir().join(format!("mstfl-bench-sweep-{}", std::process::id()));
     for threads in [1, 2] {
         g.bench_function(format!("threads_{threads}"), |b| {
