@@ -76,7 +76,7 @@ pub use redundancy::{Damping, Resolved, resolve_pose_rate, resolve_position_rate
 pub use rnea::{gravity, nonlinear_effects, rnea};
 pub use srex::{AXIAL_GYRATION_FRACTION, Segment, SegmentParams, SrexParams, Subject, srex, srex_home};
 #[cfg(feature = "std")]
-pub use urdf::UrdfError;
+pub use urdf::{BASE_LINK, ExtraFrame, FrameError, TOOL_JOINT, TOOL_LINK, UrdfError, frame_joint_name, joint_name, link_name};
 pub use workspace::Workspace;
 
 /// The README's example, compiled and run as a doctest so it cannot drift.

@@ -7,7 +7,11 @@
 //! `xyz` + `rpy`, axis, `<limit>` from [`crate::JointLimits`], link `<inertial>` at the COM
 //! with the full inertia), and the tool as a fixed joint `tool_joint` to a massless link
 //! `tool`. The SREx model exported with a subject carries the human segments in the link
-//! inertials.
+//! inertials. These names are this module's: [`BASE_LINK`], [`link_name`], [`joint_name`],
+//! [`TOOL_LINK`], [`TOOL_JOINT`]; other crates (the 3-D scene of `srex-report`) take them
+//! from here. [`Model::to_urdf_string_with_frames`] adds massless frames on fixed joints
+//! ([`ExtraFrame`], e.g. the cuffs' strap frames), validated ([`FrameError`]) and written
+//! with the same `rpy` conversion as the joints.
 //!
 //! # Import
 //!
@@ -607,13 +611,51 @@ impl<const N: usize> Model<f64, N> {
     /// gravity are not representable in URDF and are not written. Infinite limits are
     /// written as ±1e9 (URDF readers reject `inf`).
     pub fn to_urdf_string(&self, robot_name: &str) -> String {
+        write_robot(self.urdf_robot(robot_name))
+    }
+
+    /// [`Model::to_urdf_string`] plus one massless link per entry of `frames`, each on a
+    /// fixed joint `<name>_joint` from its `parent_link` at its `offset` (`xyz` + `rpy`, the
+    /// same conversion as the model's joints), written after the model's links and joints in
+    /// the order given. A parent is [`BASE_LINK`], a [`link_name`] of the model, [`TOOL_LINK`]
+    /// or an earlier frame. With no frames the text is [`Model::to_urdf_string`]'s, byte for
+    /// byte. Errors ([`FrameError`]) name the frame: a name that is empty or not
+    /// `[A-Za-z0-9_]`, a name (or its joint's name) that is already a link or joint of the
+    /// file, an unknown parent, an offset that is not finite or beyond ±[`MAX_ORIGIN_M`]
+    /// (the import would refuse it).
+    pub fn to_urdf_string_with_frames(&self, robot_name: &str, frames: &[ExtraFrame]) -> Result<String, FrameError> {
+        let mut robot = self.urdf_robot(robot_name);
+        let mut links: HashSet<String> = robot.links.iter().map(|l| l.name.clone()).collect();
+        let mut joints: HashSet<String> = robot.joints.iter().map(|j| j.name.clone()).collect();
+        for f in frames {
+            let name = f.name.clone();
+            if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+                return Err(FrameError::BadName { frame: name });
+            }
+            let joint = frame_joint_name(&name);
+            if links.contains(&name) || joints.contains(&name) || links.contains(&joint) || joints.contains(&joint) {
+                return Err(FrameError::Duplicate { frame: name });
+            }
+            if !links.contains(&f.parent_link) {
+                return Err(FrameError::UnknownParent { frame: name, parent: f.parent_link.clone() });
+            }
+            let origin = urdf_pose(&f.offset);
+            if !sane_pose(&origin) || !f.offset.rotation.coords.iter().all(|x| x.is_finite()) {
+                return Err(FrameError::BadOffset { frame: name });
+            }
+            robot.links.push(massless_link(name.clone()));
+            robot.joints.push(urdf_joint(joint.clone(), urdf_rs::JointType::Fixed, f.parent_link.clone(), name.clone(), origin, [1.0, 0.0, 0.0], urdf_rs::JointLimit::default()));
+            links.insert(name);
+            joints.insert(joint);
+        }
+        Ok(write_robot(robot))
+    }
+
+    /// The exported robot ([`Model::to_urdf_string`]) before serialisation.
+    fn urdf_robot(&self, robot_name: &str) -> urdf_rs::Robot {
         let big = 1e9;
         let fin = |x: f64| x.clamp(-big, big);
-        let pose = |iso: &Isometry3<f64>| {
-            let [r, p, y] = rpy(&iso.rotation);
-            let t = iso.translation.vector;
-            urdf_rs::Pose { xyz: urdf_rs::Vec3([t[0], t[1], t[2]]), rpy: urdf_rs::Vec3([r, p, y]) }
-        };
+        let pose = urdf_pose;
         let link = |name: String, b: &Inertial<f64>| urdf_rs::Link {
             name,
             inertial: urdf_rs::Inertial {
@@ -631,28 +673,14 @@ impl<const N: usize> Model<f64, N> {
             visual: Vec::new(),
             collision: Vec::new(),
         };
-        let joint = |name: String, kind: urdf_rs::JointType, parent: String, child: String, origin: urdf_rs::Pose, axis: [f64; 3], lim: urdf_rs::JointLimit| {
-            urdf_rs::Joint {
-                name,
-                joint_type: kind,
-                origin,
-                parent: urdf_rs::LinkName { link: parent },
-                child: urdf_rs::LinkName { link: child },
-                axis: urdf_rs::Axis { xyz: urdf_rs::Vec3(axis) },
-                limit: lim,
-                calibration: None,
-                dynamics: None,
-                mimic: None,
-                safety_controller: None,
-            }
-        };
+        let joint = urdf_joint;
         let mut links = Vec::with_capacity(N + 2);
         let mut joints = Vec::with_capacity(N + 1);
-        links.push(link("base_link".to_string(), &Inertial::zero()));
+        links.push(link(BASE_LINK.to_string(), &Inertial::zero()));
         for i in 0..N {
-            let lname = format!("link{}", i + 1);
+            let lname = link_name(i + 1);
             links.push(link(lname.clone(), &self.links()[i]));
-            let parent = if i == 0 { "base_link".to_string() } else { format!("link{i}") };
+            let parent = link_name(i);
             let l = &self.limits()[i];
             let a = self.axes()[i];
             let kind = match self.kinds()[i] {
@@ -660,7 +688,7 @@ impl<const N: usize> Model<f64, N> {
                 JointKind::Prismatic => urdf_rs::JointType::Prismatic,
             };
             joints.push(joint(
-                format!("joint{}", i + 1),
+                joint_name(i + 1),
                 kind,
                 parent,
                 lname,
@@ -669,19 +697,133 @@ impl<const N: usize> Model<f64, N> {
                 urdf_rs::JointLimit { lower: fin(l.q_min), upper: fin(l.q_max), effort: fin(l.tau_max), velocity: fin(l.qd_max), ..Default::default() },
             ));
         }
-        links.push(link("tool".to_string(), &Inertial::zero()));
+        links.push(link(TOOL_LINK.to_string(), &Inertial::zero()));
         joints.push(joint(
-            "tool_joint".to_string(),
+            TOOL_JOINT.to_string(),
             urdf_rs::JointType::Fixed,
-            format!("link{N}"),
-            "tool".to_string(),
+            link_name(N),
+            TOOL_LINK.to_string(),
             pose(self.tool()),
             [1.0, 0.0, 0.0],
             urdf_rs::JointLimit::default(),
         ));
-        let robot = urdf_rs::Robot { name: robot_name.to_string(), version: None, links, joints, materials: Vec::new() };
-        // Serialising plain structs of numbers and names cannot fail; fall back to an
-        // empty robot rather than panic.
-        urdf_rs::write_to_string(&robot).unwrap_or_else(|_| format!("<robot name=\"{robot_name}\"/>"))
+        urdf_rs::Robot { name: robot_name.to_string(), version: None, links, joints, materials: Vec::new() }
     }
 }
+
+fn write_robot(robot: urdf_rs::Robot) -> String {
+    // Serialising plain structs of numbers and names cannot fail; fall back to an empty
+    // robot rather than panic.
+    urdf_rs::write_to_string(&robot).unwrap_or_else(|_| format!("<robot name=\"{}\"/>", robot.name))
+}
+
+/// A pose as URDF `xyz` + `rpy` (the one conversion of the exporter, [`rpy`]).
+fn urdf_pose(iso: &Isometry3<f64>) -> urdf_rs::Pose {
+    let [r, p, y] = rpy(&iso.rotation);
+    let t = iso.translation.vector;
+    urdf_rs::Pose { xyz: urdf_rs::Vec3([t[0], t[1], t[2]]), rpy: urdf_rs::Vec3([r, p, y]) }
+}
+
+fn massless_link(name: String) -> urdf_rs::Link {
+    let z = Inertial::<f64>::zero();
+    urdf_rs::Link {
+        name,
+        inertial: urdf_rs::Inertial {
+            origin: urdf_rs::Pose { xyz: urdf_rs::Vec3([z.com[0], z.com[1], z.com[2]]), rpy: urdf_rs::Vec3([0.0; 3]) },
+            mass: urdf_rs::Mass { value: z.mass },
+            inertia: urdf_rs::Inertia { ixx: 0.0, ixy: 0.0, ixz: 0.0, iyy: 0.0, iyz: 0.0, izz: 0.0 },
+        },
+        visual: Vec::new(),
+        collision: Vec::new(),
+    }
+}
+
+fn urdf_joint(name: String, kind: urdf_rs::JointType, parent: String, child: String, origin: urdf_rs::Pose, axis: [f64; 3], lim: urdf_rs::JointLimit) -> urdf_rs::Joint {
+    urdf_rs::Joint {
+        name,
+        joint_type: kind,
+        origin,
+        parent: urdf_rs::LinkName { link: parent },
+        child: urdf_rs::LinkName { link: child },
+        axis: urdf_rs::Axis { xyz: urdf_rs::Vec3(axis) },
+        limit: lim,
+        calibration: None,
+        dynamics: None,
+        mimic: None,
+        safety_controller: None,
+    }
+}
+
+/// Name of the exported base link (the fixed root; [`Model::to_urdf_string`]).
+pub const BASE_LINK: &str = "base_link";
+/// Name of the exported tool link (massless, on the fixed joint [`TOOL_JOINT`] from the last link).
+pub const TOOL_LINK: &str = "tool";
+/// Name of the exported tool's fixed joint.
+pub const TOOL_JOINT: &str = "tool_joint";
+
+/// Name of the exported link moved by joint `i` (1-based: `link1 … linkN`); `link_name(0)`
+/// is [`BASE_LINK`], so `link_name(i − 1)` is always the parent of `link_name(i)`.
+pub fn link_name(i: usize) -> String {
+    if i == 0 { BASE_LINK.to_string() } else { format!("link{i}") }
+}
+
+/// Name of the exported joint `i` (1-based: `joint1 … jointN`), whose child is [`link_name`]`(i)`.
+pub fn joint_name(i: usize) -> String {
+    format!("joint{i}")
+}
+
+/// Name of the fixed joint that carries an [`ExtraFrame`] named `frame`: `<frame>_joint`.
+pub fn frame_joint_name(frame: &str) -> String {
+    format!("{frame}_joint")
+}
+
+/// A massless frame fixed to a link of an exported URDF ([`Model::to_urdf_string_with_frames`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExtraFrame {
+    /// Link name of the frame (`[A-Za-z0-9_]+`, unique in the file).
+    pub name: String,
+    /// The link it is fixed to: [`BASE_LINK`], a [`link_name`], [`TOOL_LINK`] or an earlier frame.
+    pub parent_link: String,
+    /// Its pose in the parent link's frame (m, rotation), `ᵖT_f`: its FK pose is `⁰T_p · ᵖT_f`.
+    pub offset: Isometry3<f64>,
+}
+
+/// Why [`Model::to_urdf_string_with_frames`] refused a frame (each variant names it).
+#[derive(Clone, Debug, PartialEq)]
+pub enum FrameError {
+    /// The name is empty or not `[A-Za-z0-9_]`.
+    BadName {
+        /// The frame's name.
+        frame: String,
+    },
+    /// The name, or its joint's `<name>_joint`, is already a link or joint of the file.
+    Duplicate {
+        /// The frame's name.
+        frame: String,
+    },
+    /// The parent is not a link of the file (nor an earlier frame).
+    UnknownParent {
+        /// The frame's name.
+        frame: String,
+        /// The parent link asked for.
+        parent: String,
+    },
+    /// The offset is not finite, or its translation is beyond ±[`MAX_ORIGIN_M`].
+    BadOffset {
+        /// The frame's name.
+        frame: String,
+    },
+}
+
+impl fmt::Display for FrameError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FrameError::BadName { frame } => write!(f, "frame {frame:?}: a name must be non-empty [A-Za-z0-9_]"),
+            FrameError::Duplicate { frame } => write!(f, "frame {frame:?}: it or its joint {:?} is already a link or joint of the URDF", frame_joint_name(frame)),
+            FrameError::UnknownParent { frame, parent } => write!(f, "frame {frame:?}: parent link {parent:?} is not in the URDF"),
+            FrameError::BadOffset { frame } => write!(f, "frame {frame:?}: offset must be finite, with |xyz| <= {MAX_ORIGIN_M} m"),
+        }
+    }
+}
+
+impl std::error::Error for FrameError {}

@@ -286,3 +286,126 @@ fn deployment_config_takes_the_urdf_efforts_and_velocities() {
     let e = srex_model::deployment_config(&m, 0.0).unwrap_err();
     assert_eq!(e.parameter, "supervision.period_s");
 }
+
+fn frame(name: &str, parent: &str, offset: nalgebra::Isometry3<f64>) -> ExtraFrame {
+    ExtraFrame { name: name.into(), parent_link: parent.into(), offset }
+}
+
+fn offset(x: f64, y: f64, z: f64, r: f64, p: f64, yaw: f64) -> nalgebra::Isometry3<f64> {
+    nalgebra::Isometry3::from_parts(nalgebra::Translation3::new(x, y, z), nalgebra::UnitQuaternion::from_euler_angles(r, p, yaw))
+}
+
+#[test]
+fn the_exported_names_are_the_urdf_links_and_joints() {
+    let xml = srex_a().to_urdf_string("srex");
+    let robot = urdf_rs::read_from_string(&xml).unwrap();
+    let links: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    let want: Vec<String> = (0..=7).map(link_name).chain([TOOL_LINK.to_string()]).collect();
+    assert_eq!(links, want.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    assert_eq!(link_name(0), BASE_LINK);
+    for (i, j) in robot.joints.iter().enumerate().take(7) {
+        assert_eq!((j.name.clone(), j.parent.link.clone(), j.child.link.clone()), (joint_name(i + 1), link_name(i), link_name(i + 1)));
+    }
+    assert_eq!((robot.joints[7].name.as_str(), robot.joints[7].parent.link.as_str(), robot.joints[7].child.link.as_str()), (TOOL_JOINT, "link7", TOOL_LINK));
+}
+
+#[test]
+fn extra_frames_round_trip_as_their_parent_pose_times_their_offset() {
+    let m = srex_a();
+    assert_eq!(m.to_urdf_string_with_frames("srex", &[]).unwrap(), m.to_urdf_string("srex"), "no frames: the plain export, byte for byte");
+    let frames = [
+        frame("on_base", BASE_LINK, offset(0.1, -0.2, 0.3, 0.3, -0.4, 2.0)),
+        frame("on_link3", &link_name(3), offset(0.0, 0.0, -0.25, 0.0, 0.0, 0.0)),
+        frame("on_link7", &link_name(7), offset(0.05, 0.01, -0.02, 1.5, 1.5707, -0.7)),
+        frame("on_tool", TOOL_LINK, offset(0.02, 0.0, 0.0, -2.0, 0.5, 0.1)),
+        frame("on_frame", "on_link7", offset(0.0, 0.3, 0.0, 0.0, 1.0, 0.0)),
+    ];
+    let xml = m.to_urdf_string_with_frames("srex", &frames).unwrap();
+    // The model's own part is unchanged: the chain to `tool` loads with the same kinematics.
+    let back = Model::<f64, 7>::from_urdf_str(&xml, BASE_LINK, TOOL_LINK).unwrap();
+    let robot = urdf_rs::read_from_string(&xml).unwrap();
+    assert_eq!(robot.links.len(), 9 + frames.len());
+    for f in &frames {
+        let j = robot.joints.iter().find(|j| j.name == frame_joint_name(&f.name)).unwrap();
+        assert_eq!((j.parent.link.as_str(), j.child.link.as_str(), kind(&j.joint_type)), (f.parent_link.as_str(), f.name.as_str(), "fixed"));
+    }
+    let mut ws = Workspace::new();
+    let mut ws2 = Workspace::new();
+    let mut worst = 0.0f64;
+    for k in 0..10 {
+        let q = V7::from_fn(|i, _| ((i * 5 + k * 3) as f64 * 0.41).sin() * 1.5);
+        forward_kinematics(&m, &mut ws, &q);
+        forward_kinematics(&back, &mut ws2, &q);
+        assert!((ws.tool_pose().to_homogeneous() - ws2.tool_pose().to_homogeneous()).amax() < 1e-12);
+        let parent_pose = |p: &str| match p {
+            BASE_LINK => nalgebra::Isometry3::identity(),
+            TOOL_LINK => *ws.tool_pose(),
+            "on_link7" => ws.link_pose(6) * frames[2].offset,
+            l => *ws.link_pose(l.trim_start_matches("link").parse::<usize>().unwrap() - 1),
+        };
+        for f in &frames {
+            let want = parent_pose(&f.parent_link) * f.offset;
+            // The frame as the tip of its own chain: the importer's tool pose is its FK pose.
+            let got = match f.name.as_str() {
+                "on_base" => {
+                    let r = robot.joints.iter().find(|j| j.name == "on_base_joint").unwrap();
+                    let o = &r.origin;
+                    nalgebra::Isometry3::from_parts(nalgebra::Translation3::new(o.xyz[0], o.xyz[1], o.xyz[2]), nalgebra::UnitQuaternion::from_euler_angles(o.rpy[0], o.rpy[1], o.rpy[2]))
+                }
+                "on_link3" => {
+                    let m3 = Model::<f64, 3>::from_urdf_str(&xml, BASE_LINK, &f.name).unwrap();
+                    let mut w3 = Workspace::new();
+                    forward_kinematics(&m3, &mut w3, &SVector::from_fn(|i, _| q[i]));
+                    *w3.tool_pose()
+                }
+                _ => {
+                    let m7 = Model::<f64, 7>::from_urdf_str(&xml, BASE_LINK, &f.name).unwrap();
+                    let mut w7 = Workspace::new();
+                    forward_kinematics(&m7, &mut w7, &q);
+                    *w7.tool_pose()
+                }
+            };
+            let e = (got.to_homogeneous() - want.to_homogeneous()).amax();
+            worst = worst.max(e);
+            assert!(e < 1e-12, "{}: FK off by {e:e}", f.name);
+        }
+    }
+    println!("extra frames: worst FK difference {worst:e}");
+}
+
+fn kind(k: &urdf_rs::JointType) -> &'static str {
+    match k {
+        urdf_rs::JointType::Fixed => "fixed",
+        _ => "moving",
+    }
+}
+
+#[test]
+fn bad_extra_frames_are_refused_by_name() {
+    let m = srex_a();
+    let ok = offset(0.0, 0.0, 0.1, 0.0, 0.0, 0.0);
+    let cases: Vec<(Vec<ExtraFrame>, FrameError)> = vec![
+        (vec![frame("", "link1", ok)], FrameError::BadName { frame: "".into() }),
+        (vec![frame("a b", "link1", ok)], FrameError::BadName { frame: "a b".into() }),
+        (vec![frame("link3", "link1", ok)], FrameError::Duplicate { frame: "link3".into() }),
+        (vec![frame("tool", "link1", ok)], FrameError::Duplicate { frame: "tool".into() }),
+        (vec![frame("joint2", "link1", ok)], FrameError::Duplicate { frame: "joint2".into() }),
+        (vec![frame("tool", "link1", ok)], FrameError::Duplicate { frame: "tool".into() }),
+        (vec![frame("x", "link1", ok), frame("x", "link2", ok)], FrameError::Duplicate { frame: "x".into() }),
+        // `x_joint` would be the joint of `x` below.
+        (vec![frame("x_joint", "link1", ok), frame("x", "link2", ok)], FrameError::Duplicate { frame: "x".into() }),
+        (vec![frame("x", "link8", ok)], FrameError::UnknownParent { frame: "x".into(), parent: "link8".into() }),
+        (vec![frame("x", "y", ok), frame("y", "link1", ok)], FrameError::UnknownParent { frame: "x".into(), parent: "y".into() }),
+        (vec![frame("x", "link1", offset(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0))], FrameError::BadOffset { frame: "x".into() }),
+        (vec![frame("x", "link1", offset(2e6, 0.0, 0.0, 0.0, 0.0, 0.0))], FrameError::BadOffset { frame: "x".into() }),
+    ];
+    for (frames, want) in cases {
+        let got = m.to_urdf_string_with_frames("srex", &frames).unwrap_err();
+        assert_eq!(got, want);
+        let msg = got.to_string();
+        let named = match &want {
+            FrameError::BadName { frame } | FrameError::Duplicate { frame } | FrameError::UnknownParent { frame, .. } | FrameError::BadOffset { frame } => frame,
+        };
+        assert!(msg.contains(&format!("{named:?}")), "{msg} names {named:?}");
+    }
+}
