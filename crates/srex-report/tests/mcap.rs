@@ -101,7 +101,7 @@ fn non_finite_recording() -> Recording<7> {
         }
         let meas = mstfl_core::Measurement { q, qd: SVector::repeat(f64::NAN) };
         let reference = mstfl_core::Reference { q: SVector::zeros(), qd: SVector::zeros(), qdd: SVector::repeat(-0.0) };
-        rec.push(&Sample { t: k as f64 * 0.00125, q, qd: SVector::zeros(), meas, reference, tau, tau_ex: SVector::zeros(), x_d: Vector3::zeros(), x, terms: &[v, SVector::repeat(f64::MAX)] });
+        rec.push(&Sample { t: k as f64 * 0.00125, q, qd: SVector::zeros(), meas, reference, tau, tau_ex: SVector::zeros(), x_d: Vector3::zeros(), x, arm: None, terms: &[v, SVector::repeat(f64::MAX)] });
     }
     rec
 }

@@ -29,7 +29,7 @@ fn recording(samples: usize, q_of: impl Fn(usize) -> SVector<f64, 7>) -> Recordi
         let meas = mstfl_core::Measurement { q, qd: SVector::zeros() };
         let reference = mstfl_core::Reference { q, qd: SVector::zeros(), qdd: SVector::zeros() };
         let z = SVector::zeros();
-        rec.push(&Sample { t: k as f64 * DT, q, qd: z, meas, reference, tau: z, tau_ex: z, x_d: Vector3::zeros(), x: Vector3::zeros(), terms: &[z] });
+        rec.push(&Sample { t: k as f64 * DT, q, qd: z, meas, reference, tau: z, tau_ex: z, x_d: Vector3::zeros(), x: Vector3::zeros(), arm: None, terms: &[z] });
     }
     rec
 }

@@ -94,4 +94,8 @@ impl<const N: usize> Plant<N> for AsBuiltPlant<N> {
     fn applied(&self) -> AppliedTorques<N> {
         self.link.applied()
     }
+
+    fn arm_state(&self) -> Option<(SVector<f64, N>, SVector<f64, N>)> {
+        self.human.as_ref().map(HumanArm::state)
+    }
 }

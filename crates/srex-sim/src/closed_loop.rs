@@ -330,7 +330,7 @@ pub fn run_with(cfg: &RunConfig, task: &dyn Trajectory<N>, mut opts: RunOptions<
         };
         forward_kinematics(&nominal_model, &mut ws, &reference.q);
         let x_d = task.cartesian(t).unwrap_or(ws.tool_pose().translation.vector);
-        let sample = Sample { t, q, qd, meas, reference, tau, tau_ex, x_d, x, terms: &terms };
+        let sample = Sample { t, q, qd, meas, reference, tau, tau_ex, x_d, x, arm: plant.arm_state(), terms: &terms };
         if opts.record {
             rec.push(&sample);
         }

@@ -16,7 +16,7 @@
 //! | sensors | [`SensorConfig`], [`Sensor`] (yields the core's [`mstfl_core::Measurement`]) |
 //! | tasks | [`Trajectory`] (yields the core's [`mstfl_core::Reference`]), [`TriangleTask`], [`JointSineTask`], [`MinJerk`] |
 //! | faults | [`faults`]: [`FaultConfig`] ([`RunConfig::faults`]), [`Injection`], [`ScheduledFault`], [`faults::RandomFaults`], [`faults::Operator`] (resets a latched controller, re-enters the task), [`ControllerClock`]; what the controller's supervision did: [`SupervisionLog`] ([`RunResult::supervision`]) |
-//! | recording and metrics | [`Recording`], [`Sample`], [`JOINT_SIGNALS`], [`Metrics`], [`Stability`] (why a run is unstable) |
+//! | recording and metrics | [`Recording`], [`Sample`], [`JOINT_SIGNALS`], [`ARM_SIGNALS`], [`Metrics`], [`Stability`] (why a run is unstable) |
 //!
 //! Every random draw is seeded (ChaCha8) from the run's one master seed, so a run is
 //! bit-for-bit repeatable.
@@ -62,7 +62,7 @@ pub use mstfl_core::{Measurement, Output, PAPER_SAMPLE_PERIOD_S};
 pub use plant::Plant;
 pub use rapier_plant::{RapierOptions, RapierPlant};
 pub use recommend::{recommended_setup, tde_mu_range};
-pub use recording::{CARTESIAN_SIGNALS, JOINT_SIGNALS, Recording, RunMetadata, Sample};
+pub use recording::{ARM_SIGNALS, CARTESIAN_SIGNALS, JOINT_SIGNALS, Recording, RunMetadata, Sample};
 pub use sensor::{Sensor, SensorConfig, VelocitySource};
 pub use task::{JointSineTask, MinJerk, Reference, Trajectory, TriangleTask, TriangleTaskConfig};
 pub use truth::{ParameterError, SUBJECT_HEIGHT_RANGE_M, SUBJECT_MASS_RANGE_KG, TruthConfig, loads_from_model, true_model};

@@ -41,4 +41,11 @@ pub trait Plant<const N: usize> {
 
     /// Torques applied at the last substep (for logging).
     fn applied(&self) -> AppliedTorques<N>;
+
+    /// The subject's arm joint state `(q_h, q̇_h)` (rad, rad/s; the exoskeleton's joint
+    /// coordinates) when the plant has an arm on cuffs ([`crate::AsBuiltPlant`] with a
+    /// [`crate::HumanArm`]); `None` (the default) otherwise. Read only for the recording.
+    fn arm_state(&self) -> Option<(SVector<f64, N>, SVector<f64, N>)> {
+        None
+    }
 }

@@ -42,6 +42,13 @@ pub const JOINT_SIGNALS: [(&str, &str, &str); 9] = [
     ("tau_ex", "N m", "external disturbance applied by the plant"),
 ];
 
+/// The signals of the subject's arm on compliant cuffs (`srex` profile with a subject,
+/// [`crate::HumanArm`]), per joint in the exoskeleton's joint coordinates: `(name, unit,
+/// meaning)`. Recorded only when the plant has such an arm ([`Recording::has_arm`]); a run
+/// without one stores nothing for them (empty `Vec`s), writes no CSV columns and no MCAP
+/// topic for them, and Python gives `None`.
+pub const ARM_SIGNALS: [(&str, &str, &str); 2] = [("q_h", "rad", "subject's arm joint position (the compliant arm on the cuffs)"), ("qd_h", "rad/s", "subject's arm joint velocity")];
+
 /// The Cartesian signals of a [`Recording`] (3-vectors, base frame): `(name, unit, meaning)`.
 pub const CARTESIAN_SIGNALS: [(&str, &str, &str); 2] = [("x_d", "m", "desired tool position"), ("x", "m", "actual tool position (FK of the true q)")];
 
@@ -67,6 +74,9 @@ pub struct Sample<'a, const N: usize> {
     pub x_d: Vector3<f64>,
     /// Actual tool position, FK of the true `q` (base frame), m.
     pub x: Vector3<f64>,
+    /// The subject's arm `(q_h, q̇_h)` (rad, rad/s; [`ARM_SIGNALS`]) when the plant has an
+    /// arm on cuffs ([`crate::Plant::arm_state`]), else `None`.
+    pub arm: Option<(SVector<f64, N>, SVector<f64, N>)>,
     /// Controller terms, one per entry of [`Recording::term_names`], in that order (units as
     /// the controller defines them). Must have exactly that length.
     pub terms: &'a [SVector<f64, N>],
@@ -102,6 +112,11 @@ pub struct Recording<const N: usize> {
     pub x_d: Vec<Vector3<f64>>,
     /// Actual tool position, m.
     pub x: Vec<Vector3<f64>>,
+    /// The subject's arm joint position `q_h`, rad ([`ARM_SIGNALS`]): one per sample when the
+    /// run has an arm on cuffs ([`Recording::has_arm`]), empty otherwise (no memory paid).
+    pub q_h: Vec<SVector<f64, N>>,
+    /// The subject's arm joint velocity `q̇_h`, rad/s; as [`Recording::q_h`].
+    pub qd_h: Vec<SVector<f64, N>>,
     term_names: Vec<String>,
     /// Flattened terms: sample `k`, term `j` at `k · n_terms + j`.
     terms: Vec<SVector<f64, N>>,
@@ -125,6 +140,9 @@ impl<const N: usize> Recording<N> {
             tau_ex: Vec::with_capacity(capacity),
             x_d: Vec::with_capacity(capacity),
             x: Vec::with_capacity(capacity),
+            // Allocated by the first sample that carries an arm.
+            q_h: Vec::new(),
+            qd_h: Vec::new(),
             term_names: term_names.iter().map(|s| s.to_string()).collect(),
             terms: Vec::with_capacity(capacity * term_names.len()),
         }
@@ -146,10 +164,46 @@ impl<const N: usize> Recording<N> {
         })
     }
 
+    /// The arm signal `name` (one of [`ARM_SIGNALS`]), or `None`; empty without an arm.
+    pub fn arm_signal(&self, name: &str) -> Option<&[SVector<f64, N>]> {
+        Some(match name {
+            "q_h" => &self.q_h,
+            "qd_h" => &self.qd_h,
+            _ => return None,
+        })
+    }
+
+    /// True if the run recorded the subject's arm ([`Recording::q_h`], [`Recording::qd_h`]
+    /// hold one entry per sample).
+    pub fn has_arm(&self) -> bool {
+        !self.q_h.is_empty()
+    }
+
     /// Append one sample. `sample.terms` holds one vector per [`Recording::term_names`]
     /// entry; missing terms are recorded as zero and extra ones dropped, so the arrays stay
-    /// aligned.
+    /// aligned. The arm: nothing is stored while no sample carried one; from the first that
+    /// does, `q_h`/`qd_h` hold one entry per sample, NaN for samples without it (so they stay
+    /// aligned with `t`).
     pub fn push(&mut self, s: &Sample<'_, N>) {
+        match (&s.arm, self.q_h.is_empty()) {
+            (Some((q_h, qd_h)), _) => {
+                let nan = SVector::repeat(f64::NAN);
+                if self.q_h.capacity() == 0 {
+                    // The recording's capacity, as for the other signals.
+                    self.q_h.reserve_exact(self.t.capacity().saturating_sub(self.q_h.len()));
+                    self.qd_h.reserve_exact(self.t.capacity().saturating_sub(self.qd_h.len()));
+                }
+                self.q_h.resize(self.t.len(), nan);
+                self.qd_h.resize(self.t.len(), nan);
+                self.q_h.push(*q_h);
+                self.qd_h.push(*qd_h);
+            }
+            (None, false) => {
+                self.q_h.push(SVector::repeat(f64::NAN));
+                self.qd_h.push(SVector::repeat(f64::NAN));
+            }
+            (None, true) => {}
+        }
         self.t.push(s.t);
         self.q.push(s.q);
         self.qd.push(s.qd);
@@ -208,6 +262,10 @@ impl<const N: usize> Recording<N> {
             tau_ex: *self.tau_ex.get(k)?,
             x_d: *self.x_d.get(k)?,
             x: *self.x.get(k)?,
+            arm: match (self.q_h.get(k), self.qd_h.get(k)) {
+                (Some(q), Some(qd)) => Some((*q, *qd)),
+                _ => None,
+            },
             terms: self.terms.get(k * n..(k + 1) * n)?,
         })
     }

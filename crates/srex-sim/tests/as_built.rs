@@ -221,3 +221,47 @@ fn tremor_and_spasticity_have_their_analytic_size() {
     let expect = 2.0 * (1.5 - 0.52);
     assert!(max_resist > 0.7 * expect && max_resist <= 5.0, "spastic torque {max_resist} N·m, expected ≈ {expect}");
 }
+
+/// The arm's state is recorded with the `srex` profile (one per sample, the arm's own chain:
+/// the cuffs deflect, so `q_h ≠ q`), not without an arm; recording it changes no signal.
+#[test]
+fn the_arm_on_cuffs_is_recorded_and_only_then() {
+    let t = task();
+    let cfg = srex_cfg(PlantKind::Analytic, 0.3);
+    let r = run(&cfg, &t).unwrap();
+    let rec = &r.recording;
+    assert!(rec.has_arm());
+    assert_eq!((rec.q_h.len(), rec.qd_h.len()), (rec.len(), rec.len()));
+    assert_eq!(ARM_SIGNALS.map(|s| s.0), ["q_h", "qd_h"]);
+    assert_eq!(rec.arm_signal("q_h").unwrap(), &rec.q_h[..]);
+    let deflection = rec.q_h.iter().zip(&rec.q).map(|(h, q)| (h - q).amax()).fold(0.0, f64::max);
+    assert!(deflection > 1e-3 && deflection < 0.2, "cuff deflection {deflection} rad");
+    assert!(rec.q_h.iter().chain(&rec.qd_h).all(|v| v.iter().all(|x| x.is_finite())));
+    // The first sample is the arm after `reset`, in static equilibrium against the start pose.
+    let mut arm = HumanArm::new(HumanConfig::srex(), TruthConfig::with_subject(Subject::A).human_model().unwrap(), t.reference(0.0).q, cfg.seeds().human);
+    arm.reset(&rec.q[0]);
+    assert_eq!(rec.q_h[0], arm.state().0);
+    // Sample k carries it and replays it.
+    let s = rec.sample(5).unwrap();
+    assert_eq!(s.arm, Some((rec.q_h[5], rec.qd_h[5])));
+    // Without an arm: nothing stored, no arm in the samples.
+    let mut ideal = cfg.clone();
+    ideal.human = None;
+    let r2 = run(&ideal, &t).unwrap();
+    assert!(!r2.recording.has_arm() && r2.recording.q_h.capacity() == 0 && r2.recording.qd_h.capacity() == 0);
+    assert_eq!(r2.recording.sample(0).unwrap().arm, None);
+}
+
+/// A recording's arm arrays stay aligned with `t` when samples with and without an arm mix.
+#[test]
+fn arm_arrays_stay_aligned() {
+    let z = V7::zeros();
+    let mut rec = Recording::<7>::new(RunMetadata::default(), &[], 4);
+    let s = |k: usize, arm| Sample { t: k as f64, q: z, qd: z, meas: mstfl_core::Measurement { q: z, qd: z }, reference: mstfl_core::Reference { q: z, qd: z, qdd: z }, tau: z, tau_ex: z, x_d: nalgebra::Vector3::zeros(), x: nalgebra::Vector3::zeros(), arm, terms: &[] };
+    rec.push(&s(0, None));
+    assert!(!rec.has_arm());
+    rec.push(&s(1, Some((V7::repeat(1.0), V7::repeat(2.0)))));
+    rec.push(&s(2, None));
+    assert_eq!(rec.q_h.len(), 3);
+    assert!(rec.q_h[0].iter().all(|x| x.is_nan()) && rec.q_h[1] == V7::repeat(1.0) && rec.qd_h[1] == V7::repeat(2.0) && rec.q_h[2].iter().all(|x| x.is_nan()));
+}

@@ -10,7 +10,7 @@ fn rec_from(t: &[f64], q: &[V2], q_d: &[V2], tau: &[V2]) -> Recording<2> {
     for k in 0..t.len() {
         let z = V2::zeros();
         let x = Vector3::new(k as f64 * 0.001, 0.0, 0.0);
-        r.push(&Sample { t: t[k], q: q[k], qd: z, meas: Measurement { q: q[k], qd: z }, reference: Reference { q: q_d[k], qd: z, qdd: z }, tau: tau[k], tau_ex: z, x_d: Vector3::zeros(), x, terms: &[] });
+        r.push(&Sample { t: t[k], q: q[k], qd: z, meas: Measurement { q: q[k], qd: z }, reference: Reference { q: q_d[k], qd: z, qdd: z }, tau: tau[k], tau_ex: z, x_d: Vector3::zeros(), x, arm: None, terms: &[] });
     }
     r
 }
@@ -109,7 +109,7 @@ fn per_joint_chattering_and_tv_by_hand() {
     let mut r = Recording::new(RunMetadata::default(), &[], n);
     for k in 0..n {
         let z = V2::zeros();
-        r.push(&Sample { t: t[k], q: z, qd: z, meas: Measurement { q: z, qd: z }, reference: Reference { q: z, qd: z, qdd: z }, tau: tau[k], tau_ex: z, x_d: Vector3::zeros(), x: Vector3::zeros(), terms: &[] });
+        r.push(&Sample { t: t[k], q: z, qd: z, meas: Measurement { q: z, qd: z }, reference: Reference { q: z, qd: z, qdd: z }, tau: tau[k], tau_ex: z, x_d: Vector3::zeros(), x: Vector3::zeros(), arm: None, terms: &[] });
     }
     let m = Metrics::of_recording(&r, &[10.0, 15.0], f64::NEG_INFINITY);
     assert_eq!(m.chattering_per_joint_nm, c);
@@ -143,7 +143,7 @@ fn reaching_fraction_from_the_recorded_term() {
             2 => V2::new(1.0, 0.999),
             _ => V2::repeat(1.0),
         };
-        r.push(&Sample { t: k as f64 * 0.1, q: z, qd: z, meas: Measurement { q: z, qd: z }, reference: Reference { q: z, qd: z, qdd: z }, tau: z, tau_ex: z, x_d: Vector3::zeros(), x: Vector3::zeros(), terms: &[z, q] });
+        r.push(&Sample { t: k as f64 * 0.1, q: z, qd: z, meas: Measurement { q: z, qd: z }, reference: Reference { q: z, qd: z, qdd: z }, tau: z, tau_ex: z, x_d: Vector3::zeros(), x: Vector3::zeros(), arm: None, terms: &[z, q] });
     }
     let m = Metrics::of_recording(&r, &[1.0; 2], f64::NEG_INFINITY);
     assert!((m.reaching_active_fraction - 0.3).abs() < 1e-15, "{}", m.reaching_active_fraction);

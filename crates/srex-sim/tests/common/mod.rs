@@ -38,7 +38,7 @@ pub fn run_ctc<P: Plant<7>, T: Trajectory<7>>(
         let x = ws.tool_pose().translation.vector;
         let x_d = task.cartesian(t).unwrap_or(x);
         let tau_ex = plant.applied().disturbance;
-        rec.push(&Sample { t, q, qd, meas, reference: r, tau, tau_ex, x_d, x, terms: &[v, e] });
+        rec.push(&Sample { t, q, qd, meas, reference: r, tau, tau_ex, x_d, x, arm: None, terms: &[v, e] });
         plant.step(&tau, TS);
     }
     rec
