@@ -31,7 +31,7 @@ pub mod scene;
 pub mod soak;
 
 pub use log::{
-    CHUNK_SIZE_BYTES, FLUSH_INTERVAL_S, LogError, LoggedAttachment, LoggedMessage, McapLog, McapOptions, SCENE_RATE_HZ, SCENE_SCHEMAS, SCENE_TOPICS, TOPICS, read_mcap, read_mcap_attachments, read_mcap_prefix, write_csv, write_csv_file, write_mcap, write_mcap_file,
+    ARM_TOPIC, CHUNK_SIZE_BYTES, FLUSH_INTERVAL_S, LogError, LoggedAttachment, LoggedMessage, McapLog, McapOptions, SCENE_RATE_HZ, SCENE_SCHEMAS, SCENE_TOPICS, TOPICS, read_mcap, read_mcap_attachments, read_mcap_prefix, write_csv, write_csv_file, write_mcap, write_mcap_file,
 };
-pub use scene::Scene;
+pub use scene::{Scene, strap_frame};
 pub use plots::RUN_FIGURES;

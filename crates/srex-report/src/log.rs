@@ -14,6 +14,7 @@
 //! | `/torque` | `srex_sim.Torque` | `t`; `tau` (commanded, N·m), `tau_ex` (disturbance, N·m) |
 //! | `/controller_terms` | `srex_sim.ControllerTerms` | `t`; `terms`: an object with one array per term name (mstfl-core `Output::TERM_NAMES`) |
 //! | `/cartesian` | `srex_sim.Cartesian` | `t`; `x_d`, `x`, `cartesian_error` (`x − x_d`): objects `{x, y, z}` in m, base frame |
+//! | `/arm_state` ([`ARM_TOPIC`]) | `srex_sim.ArmState` | only for a run with the subject's arm on cuffs (`srex` profile, [`srex_sim::ARM_SIGNALS`]): `t`; `q_h`, `qd_h` (rad, rad/s, the exoskeleton's joint coordinates). Registered with the first sample that carries the arm, written right after its `/joint_state`; a run without an arm has no such channel |
 //!
 //! With a [`Scene`] (every run the project writes: `mstfl simulate`, the reproductions, the
 //! sweep, Python's `RunResult.save_mcap`) the log also carries the 3-D scene for Foxglove's
@@ -23,7 +24,7 @@
 //! |---|---|---|
 //! | `/robot_description` | `std_msgs/String` | one message at `t = 0`: `data`, the URDF text (link names = frame names) |
 //! | `/scene` | `foxglove.SceneUpdate` | one message at `t = 0`: `entities`, one per frame, `frame_locked`, lifetime 0 (forever): spheres at the joints, cylinders along the links and the subject's segments, m |
-//! | `/tf` | `foxglove.FrameTransforms` | `transforms`: `{timestamp {sec, nsec}, parent_frame_id, child_frame_id, translation {x, y, z} m, rotation {x, y, z, w}}` for every frame, from the FK of the sample's true `q` |
+//! | `/tf` | `foxglove.FrameTransforms` | `transforms`: `{timestamp {sec, nsec}, parent_frame_id, child_frame_id, translation {x, y, z} m, rotation {x, y, z, w}}` for every frame, from the FK of the sample's true `q` (the subject's segments: of its `q_h` when it carries the arm, [`crate::scene`]) |
 //!
 //! and the URDF as the attachment `<robot>.urdf` (`srex.urdf`, media type `application/xml`,
 //! log time 0), written right after the first chunk. `/tf` is not written for every sample:
@@ -173,6 +174,9 @@ impl Default for McapOptions {
 /// Topic names of every log, in the order they are registered.
 pub const TOPICS: [&str; 6] = ["/metadata", "/joint_state", "/reference", "/torque", "/controller_terms", "/cartesian"];
 
+/// Topic of the subject's arm on cuffs (module docs), present only in a log of a run with one.
+pub const ARM_TOPIC: &str = "/arm_state";
+
 /// Topic names of the 3-D scene, registered after [`TOPICS`] when the log has a [`Scene`].
 pub const SCENE_TOPICS: [&str; 3] = ["/tf", "/scene", "/robot_description"];
 
@@ -207,6 +211,12 @@ struct JointStateMsg<'a> {
     qd: &'a [f64],
     q_meas: &'a [f64],
     qd_meas: &'a [f64],
+}
+#[derive(Serialize)]
+struct ArmStateMsg<'a> {
+    t: f64,
+    q_h: &'a [f64],
+    qd_h: &'a [f64],
 }
 #[derive(Serialize)]
 struct ReferenceMsg<'a> {
@@ -273,7 +283,7 @@ struct SceneLog<const N: usize> {
     /// Bin `floor(t · rate)` of the last `/tf` (the next is due in a later bin).
     last_bin: f64,
     /// The last sample pushed (logged or not), and whether its `/tf` was written.
-    last: Option<(f64, nalgebra::SVector<f64, N>, bool)>,
+    last: Option<(f64, nalgebra::SVector<f64, N>, Option<nalgebra::SVector<f64, N>>, bool)>,
 }
 
 /// An MCAP log written sample by sample while a run runs (e.g. from the observer of
@@ -281,10 +291,12 @@ struct SceneLog<const N: usize> {
 /// docs). [`McapLog::finish`] writes the summary section and hands the writer back.
 pub struct McapLog<W: Write, const N: usize> {
     mw: mcap::Writer<NoSeek<W>>,
-    ch: [u16; 9],
-    seq: [u32; 9],
+    ch: [u16; 10],
+    seq: [u32; 10],
     scene: Option<Box<SceneLog<N>>>,
     names: Vec<String>,
+    /// Whether the `/arm_state` channel (`ch[9]`) is registered.
+    arm: bool,
     buf: Vec<u8>,
     count: u64,
     seen: usize,
@@ -337,7 +349,7 @@ impl<W: Write, const N: usize> McapLog<W, N> {
             ("srex_sim.Cartesian", schema("srex_sim.Cartesian", json!({"t": t_prop(),
                 "x_d": xyz("desired tool position, m"), "x": xyz("actual tool position, m"), "cartesian_error": xyz("x - x_d, m")}))),
         ];
-        let mut ch = [0u16; 9];
+        let mut ch = [0u16; 10];
         for (j, (name, s)) in schemas.iter().enumerate() {
             let sid = mw.add_schema(name, "jsonschema", &serde_json::to_vec(s)?)?;
             ch[j] = mw.add_channel(sid, TOPICS[j], "json", &BTreeMap::new())?;
@@ -352,7 +364,7 @@ impl<W: Write, const N: usize> McapLog<W, N> {
         let mut log = Self {
             mw,
             ch,
-            seq: [0; 9],
+            seq: [0; 10],
             scene: scene.map(|sc| {
                 Box::new(SceneLog {
                     scene: sc.clone(),
@@ -364,6 +376,7 @@ impl<W: Write, const N: usize> McapLog<W, N> {
                 })
             }),
             names: term_names.to_vec(),
+            arm: false,
             buf: Vec::with_capacity(2048),
             count: 0,
             seen: 0,
@@ -399,11 +412,11 @@ impl<W: Write, const N: usize> McapLog<W, N> {
         Ok(log)
     }
 
-    /// Writes the `/tf` message of `q` at `t` unless a transform is not finite; true if
-    /// written.
-    fn put_tf(&mut self, t: f64, q: &nalgebra::SVector<f64, N>) -> Result<bool, LogError> {
+    /// Writes the `/tf` message of `q` (and the arm's `q_h`, if any) at `t` unless a
+    /// transform is not finite; true if written.
+    fn put_tf(&mut self, t: f64, q: &nalgebra::SVector<f64, N>, q_h: Option<&nalgebra::SVector<f64, N>>) -> Result<bool, LogError> {
         let Some(sl) = self.scene.as_mut() else { return Ok(false) };
-        let Some(poses) = sl.scene.transforms(&mut sl.ws, q) else { return Ok(false) };
+        let Some(poses) = sl.scene.transforms_with_arm(&mut sl.ws, q, q_h) else { return Ok(false) };
         let sl = &**sl;
         let transforms = sl
             .frames
@@ -457,13 +470,22 @@ impl<W: Write, const N: usize> McapLog<W, N> {
         let k = self.seen;
         self.seen += 1;
         if let Some(sl) = self.scene.as_mut() {
-            sl.last = Some((s.t, s.q, false));
+            sl.last = Some((s.t, s.q, s.arm.map(|a| a.0), false));
         }
         if k % self.decimate != 0 {
             return Ok(());
         }
         let t = s.t;
         self.put_msg(1, t, &JointStateMsg { t, q: s.q.as_slice(), qd: s.qd.as_slice(), q_meas: s.meas.q.as_slice(), qd_meas: s.meas.qd.as_slice() })?;
+        if let Some((q_h, qd_h)) = &s.arm {
+            if !self.arm {
+                let sch = schema("srex_sim.ArmState", json!({"t": number_schema("s"), "q_h": arr(N, "subject's arm joint position, rad"), "qd_h": arr(N, "subject's arm joint velocity, rad/s")}));
+                let sid = self.mw.add_schema("srex_sim.ArmState", "jsonschema", &serde_json::to_vec(&sch)?)?;
+                self.ch[9] = self.mw.add_channel(sid, ARM_TOPIC, "json", &BTreeMap::new())?;
+                self.arm = true;
+            }
+            self.put_msg(9, t, &ArmStateMsg { t, q_h: q_h.as_slice(), qd_h: qd_h.as_slice() })?;
+        }
         self.put_msg(2, t, &ReferenceMsg { t, q_d: s.reference.q.as_slice(), qd_d: s.reference.qd.as_slice(), qdd_d: s.reference.qdd.as_slice() })?;
         self.put_msg(3, t, &TorqueMsg { t, tau: s.tau.as_slice(), tau_ex: s.tau_ex.as_slice() })?;
         let zero = nalgebra::SVector::<f64, N>::zeros();
@@ -475,10 +497,11 @@ impl<W: Write, const N: usize> McapLog<W, N> {
         self.put_msg(5, t, &CartesianMsg { t, x_d: (&s.x_d).into(), x: (&s.x).into(), cartesian_error: (&(s.x - s.x_d)).into() })?;
         // Due in a later 1/rate bin than the last /tf (an unlimited rate: every logged sample).
         let bin = |sl: &SceneLog<N>| if sl.rate.is_finite() { (t * sl.rate).floor() } else { k as f64 };
-        if self.scene.as_ref().is_some_and(|sl| bin(sl) > sl.last_bin) && self.put_tf(t, &s.q)? {
+        let q_h = s.arm.map(|a| a.0);
+        if self.scene.as_ref().is_some_and(|sl| bin(sl) > sl.last_bin) && self.put_tf(t, &s.q, q_h.as_ref())? {
             if let Some(sl) = self.scene.as_mut() {
                 sl.last_bin = bin(sl);
-                sl.last = Some((t, s.q, true));
+                sl.last = Some((t, s.q, q_h, true));
             }
         }
         if t >= self.next_flush_t {
@@ -501,8 +524,8 @@ impl<W: Write, const N: usize> McapLog<W, N> {
     /// Writes the last chunk and the summary section (indexes, statistics), flushes, and
     /// returns the number of messages and the writer.
     pub fn finish(mut self) -> Result<(u64, W), LogError> {
-        if let Some((t, q, false)) = self.scene.as_ref().and_then(|sl| sl.last) {
-            self.put_tf(t, &q)?;
+        if let Some((t, q, q_h, false)) = self.scene.as_ref().and_then(|sl| sl.last) {
+            self.put_tf(t, &q, q_h.as_ref())?;
         }
         self.mw.finish()?;
         let count = self.count;
@@ -606,13 +629,16 @@ pub fn read_mcap_prefix(bytes: &[u8]) -> (Vec<LoggedMessage>, Option<LogError>) 
 
 /// Write `rec` as CSV: one header line, then one line per sample. Columns: `t`, then for each
 /// joint `i` the groups `q_i, qd_i, q_meas_i, qd_meas_i, q_d_i, qd_d_i, qdd_d_i, tau_i,
-/// tau_ex_i` (group by group), `x_d_{x,y,z}`, `x_{x,y,z}`, then every controller term as
+/// tau_ex_i` (group by group), for a run with the subject's arm on cuffs only
+/// ([`Recording::has_arm`]) the groups `q_h_i, qd_h_i` ([`srex_sim::ARM_SIGNALS`]; a run
+/// without one has no such columns), `x_d_{x,y,z}`, `x_{x,y,z}`, then every controller term as
 /// `<name>_i`. Numbers in shortest round-trip form (non-finite: `NaN`, `inf`, `-inf`). Units
 /// as in [`Recording`].
 pub fn write_csv<const N: usize, W: Write>(rec: &Recording<N>, mut w: W) -> Result<(), LogError> {
     let groups = srex_sim::JOINT_SIGNALS.map(|s| s.0);
     let mut header = vec!["t".to_string()];
-    for g in groups {
+    let arm_groups: &[&str] = if rec.has_arm() { &["q_h", "qd_h"] } else { &[] };
+    for g in groups.iter().chain(arm_groups) {
         header.extend((0..N).map(|i| format!("{g}_{i}")));
     }
     for g in ["x_d", "x"] {
@@ -629,6 +655,11 @@ pub fn write_csv<const N: usize, W: Write>(rec: &Recording<N>, mut w: W) -> Resu
         let _ = write!(line, "{}", rec.t[k]);
         for g in groups {
             for x in rec.joint_signal(g).map_or(&[][..], |s| s[k].as_slice()) {
+                let _ = write!(line, ",{x}");
+            }
+        }
+        for g in arm_groups {
+            for x in rec.arm_signal(g).and_then(|s| s.get(k)).map_or(&[][..], |v| v.as_slice()) {
                 let _ = write!(line, ",{x}");
             }
         }

@@ -4,28 +4,41 @@
 //!
 //! # Frames
 //!
-//! The frame names are the link names of [`Model::to_urdf_string`] (module `srex_model::urdf`),
-//! so a URDF layer fed with [`Scene::urdf`] and the transforms agree:
+//! The frame names are the link names that `srex_model` owns ([`srex_model::BASE_LINK`],
+//! [`srex_model::link_name`], [`srex_model::TOOL_LINK`]); [`Scene::urdf`] is
+//! [`Model::to_urdf_string_with_frames`] with the strap frames, so a URDF layer fed with it and
+//! the transforms agree. A frame that is a fixed joint of the URDF has a constant transform in
+//! `/tf`, equal to the joint's origin; a frame that moves in `/tf` is either a revolute joint
+//! of the URDF (the links) or not in the URDF at all (the segments), so the two never give a
+//! frame two poses:
 //!
-//! | frame | parent | pose in the parent, `ᵖT_c` |
-//! |---|---|---|
-//! | `base_link` | (root, fixed) | the model's base frame (`z` up for the SREx) |
-//! | `link{i}`, `i = 1..N` | `base_link` for `i = 1`, else `link{i−1}` | `⁰Tᵢ₋₁(q)⁻¹ · ⁰Tᵢ(q)` |
-//! | `tool` | `link{N}` | the model's tool placement (constant) |
-//! | a subject segment ([`SegmentFrame`]) | its strap link | its constant offset |
+//! | frame | parent | pose in the parent, `ᵖT_c` | in the URDF |
+//! |---|---|---|---|
+//! | `base_link` | (root, fixed) | the model's base frame (`z` up for the SREx) | root link |
+//! | `link{i}`, `i = 1..N` | `base_link` for `i = 1`, else `link{i−1}` | `⁰Tᵢ₋₁(q)⁻¹ · ⁰Tᵢ(q)` | revolute `joint{i}` |
+//! | `tool` | `link{N}` | the model's tool placement (constant) | fixed `tool_joint` |
+//! | `<segment>_strap` ([`strap_frame`]) | the segment's strap link `l` | its strap offset `ˡT_s` (constant): where the cuff holds it | fixed `<segment>_strap_joint` |
+//! | a subject segment ([`SegmentFrame`]) | `base_link` | `⁰Tₗ(q_h) · ˡT_s` with the arm's recorded `q_h`; `⁰Tₗ(q) · ˡT_s` without one | no |
 //!
 //! `⁰Tᵢ(q)` is [`srex_model::forward_kinematics`] of the sample's true `q` (rad):
 //! `⁰Tᵢ = ⁰Tᵢ₋₁ · placementᵢ · Rot(zᵢ, qᵢ)`, so composing the transforms along the tree from
 //! `base_link` gives every link's FK pose back (up to rounding, about 1e-16 m). Translations
 //! are in m, rotations unit quaternions `(x, y, z, w)`.
 //!
-//! The subject's segments (SREx with a subject: [`Scene::srex`]) are frames fixed to the
-//! links they are strapped to ([`srex_model::Segment`]): `upper_arm` on `link3` at the
-//! shoulder (`z₃ = −d_e`, the segment along `+z₃` to the elbow), `forearm` on `link5` at the
-//! elbow (`z₅ = −d_w`, along `+z₅`), `hand` on `link7` at the wrist (along `+x₇`). This is the
-//! arm of the ideal profile, rigidly part of the exoskeleton. In the `srex` profile the
-//! arm is its own chain on compliant cuffs; its state is not recorded, so the segments are
-//! drawn where the cuffs hold them, not where the compliant arm is.
+//! The subject's segments (SREx with a subject: [`Scene::srex`]) are strapped to links
+//! ([`srex_model::Segment`]): `upper_arm` to `link3` at the shoulder (`z₃ = −d_e`, the
+//! segment along `+z₃` to the elbow), `forearm` to `link5` at the elbow (`z₅ = −d_w`, along
+//! `+z₅`), `hand` to `link7` at the wrist (along `+x₇`). In the `srex` profile the arm is its
+//! own chain on compliant cuffs (`srex_sim::HumanArm`, the exoskeleton's joint axes) and the
+//! run records its joint position `q_h` (`srex_sim::ARM_SIGNALS`; in the MCAP `/arm_state`):
+//! the segment frames are then the FK of `q_h` (the scene's model: the same kinematics as
+//! the arm's) composed with the strap offsets, and the strap frames show where the cuffs
+//! hold them — the gap between a segment and its strap frame is the cuff's deflection. A
+//! run without an arm on cuffs (the ideal profile, where the arm is rigidly part of the
+//! exoskeleton) draws each segment on its strap frame (`⁰Tₗ(q) · ˡT_s`), so both profiles
+//! have the same frame tree. The segments hang from `base_link` rather than from their
+//! links because they are not on the exoskeleton's chain; they are not in the URDF because
+//! a fixed URDF joint would pin them to the link (Foxglove would draw two poses).
 //!
 //! # Primitives
 //!
@@ -61,7 +74,7 @@ use crate::log::LogError;
 use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector3};
 use serde::Serialize;
 use serde_json::{Value, json};
-use srex_model::{AXIAL_GYRATION_FRACTION, Model, Segment, SrexParams, Subject, Workspace, forward_kinematics, srex};
+use srex_model::{AXIAL_GYRATION_FRACTION, BASE_LINK, ExtraFrame, FrameError, Model, Segment, SrexParams, Subject, TOOL_LINK, Workspace, forward_kinematics, link_name, srex};
 use srex_sim::RunMetadata;
 
 /// Diameter of the sphere drawn at each joint, m (drawing only).
@@ -72,10 +85,16 @@ pub const LINK_DIAMETER_M: f64 = 0.035;
 pub const TOOL_DIAMETER_M: f64 = 0.03;
 /// Size of the cube drawn at the base (the mount), m (drawing only).
 pub const BASE_SIZE_M: [f64; 3] = [0.16, 0.16, 0.02];
-/// Name of the root frame (the URDF's base link).
-pub const BASE_FRAME: &str = "base_link";
-/// Name of the tool frame (the URDF's tool link).
-pub const TOOL_FRAME: &str = "tool";
+/// Name of the root frame: the URDF's base link, [`srex_model::BASE_LINK`].
+pub const BASE_FRAME: &str = BASE_LINK;
+/// Name of the tool frame: the URDF's tool link, [`srex_model::TOOL_LINK`].
+pub const TOOL_FRAME: &str = TOOL_LINK;
+
+/// Name of the strap frame of the segment frame `segment` (module docs): `<segment>_strap`,
+/// a fixed frame of the URDF on the segment's link.
+pub fn strap_frame(segment: &str) -> String {
+    format!("{segment}_strap")
+}
 /// Robot name of the URDF of [`Scene::srex`].
 pub const SREX_ROBOT_NAME: &str = "srex";
 
@@ -107,6 +126,7 @@ pub struct Scene<const N: usize> {
     robot_name: String,
     links: [String; N],
     segments: Vec<SegmentFrame>,
+    strap_names: Vec<String>,
     urdf: String,
 }
 
@@ -114,10 +134,6 @@ fn finite_iso(p: &Isometry3<f64>) -> bool {
     p.translation.vector.iter().chain(p.rotation.coords.iter()).all(|x| x.is_finite())
 }
 
-fn urdf_num(x: f64) -> String {
-    // Shortest round-trip form: the URDF reads back the same f64.
-    format!("{x:?}")
-}
 
 impl<const N: usize> Scene<N> {
     /// The scene of `model` (the model the run simulates; its kinematics place the frames)
@@ -125,17 +141,17 @@ impl<const N: usize> Scene<N> {
     /// a segment on a link `≥ N`, a duplicate or reserved frame name, a non-finite offset,
     /// axis, length or radius.
     pub fn new(model: Model<f64, N>, robot_name: &str, segments: Vec<SegmentFrame>) -> Result<Self, LogError> {
-        let links: [String; N] = core::array::from_fn(|i| format!("link{}", i + 1));
-        let mut names: Vec<&str> = links.iter().map(|s| s.as_str()).chain([BASE_FRAME, TOOL_FRAME]).collect();
+        let links: [String; N] = core::array::from_fn(|i| link_name(i + 1));
+        let mut names: Vec<String> = links.iter().cloned().chain([BASE_LINK.to_string(), TOOL_LINK.to_string()]).collect();
         for (j, s) in segments.iter().enumerate() {
             let field = |f: &str| format!("segments[{j}].{f}");
             if s.link >= N {
                 return Err(LogError::Option(format!("{}: link index {} is not below {N}", field("link"), s.link)));
             }
-            if s.name.is_empty() || names.contains(&s.name.as_str()) || !s.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-                return Err(LogError::Option(format!("{}: {:?} is empty, not [A-Za-z0-9_] or already a frame", field("name"), s.name)));
+            if s.name.is_empty() || names.contains(&s.name) || names.contains(&strap_frame(&s.name)) || !s.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+                return Err(LogError::Option(format!("{}: {:?} is empty, not [A-Za-z0-9_], or it or its strap frame is already a frame", field("name"), s.name)));
             }
-            names.push(&s.name);
+            names.extend([s.name.clone(), strap_frame(&s.name)]);
             if !finite_iso(&s.offset) {
                 return Err(LogError::Option(format!("{}: not finite", field("offset"))));
             }
@@ -146,30 +162,15 @@ impl<const N: usize> Scene<N> {
                 return Err(LogError::Option(format!("{}: length and radius must be finite and > 0", field("length_m"))));
             }
         }
-        // The model's URDF plus one massless link per segment on a fixed joint.
-        let mut urdf = model.to_urdf_string(robot_name);
-        let mut extra = String::new();
-        for s in &segments {
-            let t = s.offset.translation.vector;
-            let (r, p, y) = s.offset.rotation.euler_angles();
-            extra.push_str(&format!(
-                "  <link name=\"{n}\"/>\n  <joint name=\"{n}_joint\" type=\"fixed\">\n    <origin xyz=\"{} {} {}\" rpy=\"{} {} {}\"/>\n    <parent link=\"link{}\"/>\n    <child link=\"{n}\"/>\n  </joint>\n",
-                urdf_num(t.x),
-                urdf_num(t.y),
-                urdf_num(t.z),
-                urdf_num(r),
-                urdf_num(p),
-                urdf_num(y),
-                s.link + 1,
-                n = s.name
-            ));
-        }
-        match urdf.rfind("</robot>") {
-            Some(at) => urdf.insert_str(at, &extra),
-            None if !segments.is_empty() => return Err(LogError::Option("model: its URDF has no </robot> to add the segments to".into())),
-            None => {}
-        }
-        Ok(Self { model, robot_name: robot_name.to_string(), links, segments, urdf })
+        // The model's URDF plus each segment's strap frame, fixed to its link (module docs);
+        // the segment frames themselves move in `/tf` only.
+        let straps: Vec<ExtraFrame> = segments.iter().map(|s| ExtraFrame { name: strap_frame(&s.name), parent_link: links[s.link].clone(), offset: s.offset }).collect();
+        let urdf = model.to_urdf_string_with_frames(robot_name, &straps).map_err(|e| {
+            let j = straps.iter().position(|f| matches!(&e, FrameError::BadName { frame } | FrameError::Duplicate { frame } | FrameError::UnknownParent { frame, .. } | FrameError::BadOffset { frame } if *frame == f.name)).unwrap_or(0);
+            LogError::Option(format!("segments[{j}].name: its strap frame: {e}"))
+        })?;
+        let strap_names = straps.into_iter().map(|f| f.name).collect();
+        Ok(Self { model, robot_name: robot_name.to_string(), links, segments, strap_names, urdf })
     }
 
     /// The model whose kinematics place the frames.
@@ -193,34 +194,52 @@ impl<const N: usize> Scene<N> {
     }
 
     /// Every frame as `(parent, child)`, in the order of [`Scene::transforms`]: the links,
-    /// the tool, the segments.
+    /// the tool, the segments' strap frames (fixed to their links, in the URDF), the
+    /// segments (children of [`BASE_LINK`], not in the URDF).
     pub fn frames(&self) -> Vec<(&str, &str)> {
-        let mut out = Vec::with_capacity(N + 1 + self.segments.len());
+        let mut out = Vec::with_capacity(N + 1 + 2 * self.segments.len());
         for i in 0..N {
-            out.push((if i == 0 { BASE_FRAME } else { self.links[i - 1].as_str() }, self.links[i].as_str()));
+            out.push((if i == 0 { BASE_LINK } else { self.links[i - 1].as_str() }, self.links[i].as_str()));
         }
-        out.push((if N == 0 { BASE_FRAME } else { self.links[N - 1].as_str() }, TOOL_FRAME));
+        out.push((if N == 0 { BASE_LINK } else { self.links[N - 1].as_str() }, TOOL_LINK));
+        self.strap_names.iter().zip(&self.segments).for_each(|(n, s)| out.push((self.links[s.link].as_str(), n.as_str())));
         for s in &self.segments {
-            out.push((self.links[s.link].as_str(), s.name.as_str()));
+            out.push((BASE_LINK, s.name.as_str()));
         }
         out
     }
 
     /// The transform of every frame at joint position `q` (rad), parent-relative (module
-    /// docs), in [`Scene::frames`] order; `None` when any is not finite. `ws` is scratch.
+    /// docs), in [`Scene::frames`] order, the segments on the exoskeleton (where their straps
+    /// hold them); `None` when any is not finite. `ws` is scratch.
     pub fn transforms(&self, ws: &mut Workspace<f64, N>, q: &SVector<f64, N>) -> Option<Vec<Isometry3<f64>>> {
-        if !q.iter().all(|x| x.is_finite()) {
+        self.transforms_with_arm(ws, q, None)
+    }
+
+    /// [`Scene::transforms`] with the subject's arm at `q_h` (rad, the arm's own chain on
+    /// the cuffs, [`srex_sim::ARM_SIGNALS`]): each segment at `⁰Tₗ(q_h) · offset`, its link's
+    /// FK pose at `q_h` times its strap offset; without `q_h` at `⁰Tₗ(q) · offset`. `None`
+    /// when any transform is not finite.
+    pub fn transforms_with_arm(&self, ws: &mut Workspace<f64, N>, q: &SVector<f64, N>, q_h: Option<&SVector<f64, N>>) -> Option<Vec<Isometry3<f64>>> {
+        if !q.iter().chain(q_h.into_iter().flatten()).all(|x| x.is_finite()) {
             return None;
         }
         forward_kinematics(&self.model, ws, q);
         let poses = ws.link_poses();
-        let mut out = Vec::with_capacity(N + 1 + self.segments.len());
+        let mut out = Vec::with_capacity(N + 1 + 2 * self.segments.len());
         for i in 0..N {
             out.push(if i == 0 { poses[0] } else { poses[i - 1].inverse() * poses[i] });
         }
         out.push(*self.model.tool());
         for s in &self.segments {
             out.push(s.offset);
+        }
+        if let Some(q_h) = q_h {
+            forward_kinematics(&self.model, ws, q_h);
+        }
+        let poses = ws.link_poses();
+        for s in &self.segments {
+            out.push(poses[s.link] * s.offset);
         }
         out.iter().all(finite_iso).then_some(out)
     }
@@ -305,7 +324,14 @@ impl Scene<7> {
         // The segments are well-formed by construction; an error cannot arise, but fall back
         // to the exoskeleton alone rather than panic.
         let model = srex(params);
-        Self::new(model.clone(), SREX_ROBOT_NAME, segments).unwrap_or_else(|_| Self { urdf: model.to_urdf_string(SREX_ROBOT_NAME), model, robot_name: SREX_ROBOT_NAME.into(), links: core::array::from_fn(|i| format!("link{}", i + 1)), segments: Vec::new() })
+        Self::new(model.clone(), SREX_ROBOT_NAME, segments).unwrap_or_else(|_| Self {
+            urdf: model.to_urdf_string(SREX_ROBOT_NAME),
+            model,
+            robot_name: SREX_ROBOT_NAME.into(),
+            links: core::array::from_fn(|i| link_name(i + 1)),
+            segments: Vec::new(),
+            strap_names: Vec::new(),
+        })
     }
 
     /// The SREx scene of a run from its metadata: the default SREx lengths (no run

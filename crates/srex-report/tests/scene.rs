@@ -79,15 +79,23 @@ fn absolute_poses(msg: &Value) -> BTreeMap<String, Isometry3<f64>> {
 
 /// The expected base-frame pose of every frame: FK of the model at `q`, the segments at their
 /// straps (shoulder, elbow, wrist; srex-report scene docs).
-fn expected(model: &Model<f64, 7>, q: &SVector<f64, 7>) -> BTreeMap<String, Isometry3<f64>> {
+fn expected(model: &Model<f64, 7>, q: &SVector<f64, 7>, q_h: Option<&SVector<f64, 7>>) -> BTreeMap<String, Isometry3<f64>> {
     let p = params();
     let mut ws = Workspace::new();
     forward_kinematics(model, &mut ws, q);
     let mut out: BTreeMap<String, Isometry3<f64>> = (0..7).map(|i| (format!("link{}", i + 1), *ws.link_pose(i))).collect();
     out.insert("tool".into(), *ws.tool_pose());
-    out.insert("upper_arm".into(), ws.link_pose(2) * Isometry3::translation(0.0, 0.0, -p.d_e));
-    out.insert("forearm".into(), ws.link_pose(4) * Isometry3::translation(0.0, 0.0, -p.d_w));
-    out.insert("hand".into(), *ws.link_pose(6));
+    let straps = [("upper_arm", 2, Isometry3::translation(0.0, 0.0, -p.d_e)), ("forearm", 4, Isometry3::translation(0.0, 0.0, -p.d_w)), ("hand", 6, Isometry3::identity())];
+    for (name, link, offset) in straps {
+        out.insert(format!("{name}_strap"), ws.link_pose(link) * offset);
+    }
+    // The segments: on the arm's own chain at `q_h` when given, else where the straps hold them.
+    if let Some(q_h) = q_h {
+        forward_kinematics(model, &mut ws, q_h);
+    }
+    for (name, link, offset) in straps {
+        out.insert(name.to_string(), ws.link_pose(link) * offset);
+    }
     out
 }
 
@@ -113,7 +121,7 @@ fn tf_is_the_forward_kinematics_of_every_sample_it_stamps() {
             assert_eq!(ns, m.log_time_ns, "the transform's timestamp is the sample time");
         }
         let got = absolute_poses(&m.data);
-        let want = expected(&model, &rec.q[k]);
+        let want = expected(&model, &rec.q[k], None);
         assert_eq!(got.keys().collect::<Vec<_>>(), want.keys().collect::<Vec<_>>(), "every frame, once");
         for (name, w) in &want {
             let (dt, dr) = pose_error(&got[name], w);
@@ -153,16 +161,26 @@ fn the_frames_are_the_urdf_links_and_a_tree_rooted_at_the_base() {
     assert_eq!(desc[0].data["data"].as_str().unwrap(), urdf, "/robot_description carries the attachment's URDF");
     let links = urdf_links(&urdf);
     assert_eq!(links.len(), 1 + 7 + 1 + 3, "{links:?}");
-    // The tree: every child is a URDF link with one parent; base_link is the root.
+    let segments = ["upper_arm", "forearm", "hand"];
+    for s in segments {
+        assert!(links.iter().any(|l| *l == format!("{s}_strap")), "the strap frame of {s} is a URDF link");
+        assert!(!links.iter().any(|l| l == s), "the segment {s} moves with the arm: not a fixed URDF link");
+    }
+    // The tree: every child is a URDF link with one parent, or a segment on base_link (not
+    // in the URDF); base_link is the root.
     let tf = msgs.iter().find(|m| m.topic == "/tf").unwrap();
     let mut parent = BTreeMap::new();
     for t in tf.data["transforms"].as_array().unwrap() {
         let (p, c) = (t["parent_frame_id"].as_str().unwrap(), t["child_frame_id"].as_str().unwrap());
-        assert!(links.iter().any(|l| l == c) && links.iter().any(|l| l == p), "{p} -> {c} are URDF links");
+        if segments.contains(&c) {
+            assert_eq!(p, "base_link", "a segment hangs from the base");
+        } else {
+            assert!(links.iter().any(|l| l == c) && links.iter().any(|l| l == p), "{p} -> {c} are URDF links");
+        }
         assert_ne!(c, "base_link");
         assert!(parent.insert(c.to_string(), p.to_string()).is_none(), "{c} has one parent");
     }
-    assert_eq!(parent.len(), links.len() - 1, "every URDF link but the base is a /tf child");
+    assert_eq!(parent.len(), links.len() - 1 + segments.len(), "every URDF link but the base, and the segments, are /tf children");
     assert_eq!(absolute_poses(&tf.data).len(), parent.len(), "every chain reaches base_link");
     // Each URDF joint's parent is the /tf parent of its child.
     for j in urdf.split("<joint ").skip(1) {
@@ -376,4 +394,76 @@ fn mcap_size_of_a_20_s_run_with_and_without_the_scene() {
         100.0 * (with.len() as f64 / plain.len() as f64 - 1.0)
     );
     assert_eq!(tf, 20 * 60 + 1, "one per 1/60 s and the last sample");
+}
+
+/// A short `srex`-profile run (the arm on cuffs): its `/tf` draws the segments from FK of the
+/// recorded `q_h`, which the cuffs' deflection moves away from the rigid (strap) poses; the
+/// arm's signals are in `/arm_state` and the CSV. The ideal run has neither.
+#[test]
+fn the_compliant_arm_is_drawn_where_it_is() {
+    let task = TriangleTask::new(&TruthConfig::with_subject(Subject::A).nominal(), TriangleTaskConfig::srex_default());
+    let mut cfg = RunConfig::srex(Subject::A, ControllerSpec::Tdc(ControllerSpec::baseline_pd()), 1);
+    cfg.nominal = NominalSpec::ModelFree { scale: 0.2 };
+    cfg.plant = PlantKind::Analytic;
+    cfg.duration_s = Some(0.4);
+    let rec = run(&cfg, &task).unwrap().recording;
+    assert!(rec.has_arm());
+    let scene = Scene::of_run(&rec.metadata).unwrap();
+    let model = scene.model().clone();
+    let bytes = write(&rec, &scene, &McapOptions::default());
+    let msgs = read_mcap(&bytes).unwrap();
+    let tf: Vec<&LoggedMessage> = msgs.iter().filter(|m| m.topic == "/tf").collect();
+    assert!(tf.len() > 20);
+    let (mut worst, mut moved) = (0.0f64, 0.0f64);
+    for m in &tf {
+        let k = rec.t.iter().position(|t| (t * 1e9).round() as u64 == m.log_time_ns).unwrap();
+        let got = absolute_poses(&m.data);
+        let want = expected(&model, &rec.q[k], Some(&rec.q_h[k]));
+        let rigid = expected(&model, &rec.q[k], None);
+        assert_eq!(got.keys().collect::<Vec<_>>(), want.keys().collect::<Vec<_>>());
+        for (name, w) in &want {
+            let (dt, dr) = pose_error(&got[name], w);
+            worst = worst.max(dt.max(dr));
+            assert!(dt < 1e-12 && dr < 1e-12, "sample {k}, {name}: off by {dt:e} m, {dr:e}");
+        }
+        for s in ["upper_arm", "forearm", "hand"] {
+            // The strap frame stays on the exoskeleton (checked above: `want` holds it at `q`);
+            // the segment is where the arm is.
+            moved = moved.max(pose_error(&got[s], &rigid[s]).0);
+        }
+    }
+    let deflection = rec.q_h.iter().zip(&rec.q).map(|(h, q)| (h - q).amax()).fold(0.0, f64::max);
+    println!("srex run: {} /tf, worst {worst:e}; cuff deflection up to {deflection:e} rad moves a segment up to {moved:e} m from its strap", tf.len());
+    assert!(deflection > 1e-3, "the cuffs deflect: {deflection} rad");
+    assert!(moved > 1e-4, "the segments are not drawn rigidly: {moved} m");
+    // `/arm_state`: one per sample, q_h and qd_h as recorded.
+    let arm: Vec<&LoggedMessage> = msgs.iter().filter(|m| m.topic == ARM_TOPIC).collect();
+    assert_eq!(arm.len(), rec.len());
+    assert_eq!(arm[0].schema, "srex_sim.ArmState");
+    for (k, m) in arm.iter().enumerate().step_by(37) {
+        for (name, v) in [("q_h", &rec.q_h[k]), ("qd_h", &rec.qd_h[k])] {
+            let got: Vec<f64> = m.data[name].as_array().unwrap().iter().map(f).collect();
+            assert_eq!(got, v.as_slice(), "{name} at sample {k}");
+        }
+    }
+    // CSV: the arm's 14 columns after the 9 joint groups, values as recorded.
+    let mut csv = Vec::new();
+    write_csv(&rec, &mut csv).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 1 + 11 * 7 + 6 + rec.term_names().len() * 7);
+    assert_eq!((header[1 + 9 * 7], header[1 + 10 * 7], header[1 + 11 * 7 - 1]), ("q_h_0", "qd_h_0", "qd_h_6"));
+    let row: Vec<f64> = lines.nth(3).unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(&row[1 + 9 * 7..1 + 10 * 7], rec.q_h[3].as_slice());
+    assert_eq!(&row[1 + 10 * 7..1 + 11 * 7], rec.qd_h[3].as_slice());
+    // The same run without the arm: no /arm_state, no arm columns.
+    cfg.human = None;
+    let rec = run(&cfg, &task).unwrap().recording;
+    assert!(!rec.has_arm());
+    let msgs = read_mcap(&write(&rec, &scene, &McapOptions::default())).unwrap();
+    assert!(!msgs.iter().any(|m| m.topic == ARM_TOPIC));
+    let mut csv = Vec::new();
+    write_csv(&rec, &mut csv).unwrap();
+    assert!(!String::from_utf8(csv).unwrap().lines().next().unwrap().contains("q_h"));
 }
