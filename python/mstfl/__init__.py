@@ -28,6 +28,8 @@ from __future__ import annotations
 from ._errors import ArrayError, ConcurrentUseError, ConfigError, ControllerFault, GainError, LogError, ModelError, MstflError, SweepDirError, SweepSpecError, UrdfError
 from ._mstfl import (
     JOINT_SIGNALS,
+    ARM_SIGNALS,
+    ARM_TOPIC,
     N,
     PAPER_SAMPLE_PERIOD_S,
     PAPER_TABLE_2,
@@ -144,6 +146,8 @@ __all__ = [
     "TOPICS",
     "SCENE_TOPICS",
     "JOINT_SIGNALS",
+    "ARM_SIGNALS",
+    "ARM_TOPIC",
     "RUN_FIGURES",
     # gains and controllers
     "MstflGains",

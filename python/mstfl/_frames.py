@@ -9,7 +9,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from ._mstfl import Row, RunResult
 
-from ._mstfl import JOINT_SIGNALS
+from ._mstfl import ARM_SIGNALS, JOINT_SIGNALS
 
 _JOINT_SIGNALS = (*JOINT_SIGNALS, "error")
 _XYZ_SIGNALS = ("x_d", "x", "cartesian_error")
@@ -25,13 +25,19 @@ def _pandas() -> Any:
 
 def result_to_pandas(result: "RunResult") -> "pandas.DataFrame":
     """A DataFrame indexed by time ``t`` (s): columns ``q_0`` … ``q_6`` for every joint signal,
-    ``x_d_x`` … for the tool positions, ``s_0`` … for the controller terms."""
+    ``x_d_x`` … for the tool positions, ``s_0`` … for the controller terms; ``q_h_0`` …,
+    ``qd_h_0`` … for the subject's arm on cuffs when the run has one (as the CSV)."""
     pd = _pandas()
     cols: dict[str, Any] = {}
     for name in _JOINT_SIGNALS:
         a = getattr(result, name)
         for j in range(a.shape[1]):
             cols[f"{name}_{j}"] = a[:, j]
+    for name in ARM_SIGNALS:
+        a = getattr(result, name)
+        if a is not None:
+            for j in range(a.shape[1]):
+                cols[f"{name}_{j}"] = a[:, j]
     for name in _XYZ_SIGNALS:
         a = getattr(result, name)
         for j, axis in enumerate("xyz"):

@@ -45,6 +45,8 @@ __all__ = [
     "MstflGains",
     "Mstfltdc",
     "JOINT_SIGNALS",
+    "ARM_SIGNALS",
+    "ARM_TOPIC",
     "N",
     "NominalSpec",
     "Output",
@@ -115,6 +117,8 @@ TERM_NAMES: list[str]
 TOPICS: list[str]
 SCENE_TOPICS: list[str]
 JOINT_SIGNALS: list[str]
+ARM_SIGNALS: list[str]
+ARM_TOPIC: str
 RUN_FIGURES: list[str]
 PAPER_SAMPLE_PERIOD_S: float
 PROFILES: tuple[str, ...]
@@ -1041,6 +1045,10 @@ class RunResult:
     def tau(self) -> _FloatArray: ...
     @property
     def tau_ex(self) -> _FloatArray: ...
+    @property
+    def q_h(self) -> _FloatArray | None: ...
+    @property
+    def qd_h(self) -> _FloatArray | None: ...
     @property
     def x_d(self) -> _FloatArray: ...
     @property

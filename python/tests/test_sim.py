@@ -241,16 +241,34 @@ def test_mcap_read_back(result, tmp_path):
     assert not str(ei.value).startswith("[Errno"), str(ei.value)  # the message, not OSError's errno form
 
 
-def test_mcap_scene_is_pinocchio_forward_kinematics_of_its_urdf(tmp_path):
+@pytest.mark.parametrize("profile", ["ideal", "srex"])
+def test_mcap_scene_is_pinocchio_forward_kinematics_of_its_urdf(tmp_path, profile):
     """The /tf transforms of a run's MCAP, composed from base_link, are Pinocchio's FK of the
-    attached URDF at the recorded q (an independent reference), at <= 60 Hz of sim time."""
+    attached URDF at the recorded q (an independent reference), at <= 60 Hz of sim time. The
+    subject's segments are not URDF links: each is Pinocchio's FK of its strap frame (a fixed
+    URDF frame) at the arm's recorded q_h in the srex profile (the compliant arm on cuffs, which
+    deflect), at q in the ideal profile (no arm recorded)."""
     pin = pytest.importorskip("pinocchio")
     from mcap.reader import make_reader
 
-    r = mstfl.simulate(cfg(duration_s=0.5))
+    if profile == "srex":
+        c = mstfl.RunConfig.srex(mstfl.Subject.A, mstfl.ControllerSpec.mstfltdc(), seed=2).replace(duration_s=0.5, plant=mstfl.PlantKind.Analytic)
+    else:
+        c = cfg(duration_s=0.5)
+    r = mstfl.simulate(c)
+    if profile == "srex":
+        assert mstfl.ARM_SIGNALS == ["q_h", "qd_h"]
+        assert r.q_h.shape == r.qd_h.shape == r.q.shape and np.isfinite(r.q_h).all()
+        assert np.abs(r.q_h - r.q).max() > 1e-3, "the cuffs deflect"
+        frame = r.to_pandas()
+        assert [f"q_h_{j}" for j in range(7)] <= list(frame.columns)
+        np.testing.assert_array_equal(frame["q_h_3"].to_numpy(), r.q_h[:, 3])
+    else:
+        assert r.q_h is None and r.qd_h is None
+    segments = ("upper_arm", "forearm", "hand")
     path = tmp_path / "run.mcap"
     r.save_mcap(path)
-    tfs, scenes = [], []
+    tfs, scenes, arm = [], [], []
     with open(path, "rb") as f:
         reader = make_reader(f)
         attachments = list(reader.iter_attachments())
@@ -260,6 +278,13 @@ def test_mcap_scene_is_pinocchio_forward_kinematics_of_its_urdf(tmp_path):
                 tfs.append((message.log_time, json.loads(message.data)))
             elif channel.topic == "/scene":
                 scenes.append(json.loads(message.data))
+            elif channel.topic == mstfl.ARM_TOPIC:
+                assert schema.name == "srex_sim.ArmState"
+                arm.append([float(x) for x in json.loads(message.data)["q_h"]])
+    if profile == "srex":
+        np.testing.assert_array_equal(np.array(arm), r.q_h)
+    else:
+        assert arm == []
     assert [(a.name, a.media_type) for a in attachments] == [("srex.urdf", "application/xml")]
     model = pin.buildModelFromXML(attachments[0].data.decode())
     data = model.createData()
@@ -269,10 +294,12 @@ def test_mcap_scene_is_pinocchio_forward_kinematics_of_its_urdf(tmp_path):
     assert times[0] == 0.0 and abs(times[-1] - r.t[-1]) < 1e-9, "the first and the last sample"
     bins = [int(np.floor(t * 60.0 + 1e-9)) for t in times[:-1]]
     assert bins == sorted(set(bins)), "at most one /tf per 1/60 s"
-    worst = 0.0
+    data_h = model.createData()
+    worst, moved = 0.0, 0.0
     for log_time, msg in tfs:
         k = round(log_time * 1e-9 / dt)
         pin.framesForwardKinematics(model, data, np.asarray(r.q[k]))
+        pin.framesForwardKinematics(model, data_h, np.asarray((r.q_h if profile == "srex" else r.q)[k]))
         rel = {}
         for tf in msg["transforms"]:
             t, q = tf["translation"], tf["rotation"]
@@ -280,20 +307,27 @@ def test_mcap_scene_is_pinocchio_forward_kinematics_of_its_urdf(tmp_path):
             assert ns == log_time
             rot = pin.Quaternion(q["w"], q["x"], q["y"], q["z"]).toRotationMatrix()
             rel[tf["child_frame_id"]] = (tf["parent_frame_id"], pin.SE3(rot, np.array([t["x"], t["y"], t["z"]])))
-        assert {"link1", "link7", "tool", "upper_arm", "forearm", "hand"} <= set(rel)
+        assert {"link1", "link7", "tool", *segments, *(f"{s}_strap" for s in segments)} <= set(rel)
         for name in rel:
             pose, frame = pin.SE3.Identity(), name
             while frame != "base_link":
                 parent, p = rel[frame]
                 pose, frame = p * pose, parent
-            assert model.existFrame(name), name
-            ref = data.oMf[model.getFrameId(name)]
+            if name in segments:
+                assert not model.existFrame(name) and rel[name][0] == "base_link", name
+                ref = data_h.oMf[model.getFrameId(f"{name}_strap")]
+                moved = max(moved, np.abs(pose.translation - data.oMf[model.getFrameId(f"{name}_strap")].translation).max())
+            else:
+                assert model.existFrame(name), name
+                ref = data.oMf[model.getFrameId(name)]
             err = max(np.abs(pose.translation - ref.translation).max(), np.abs(pose.rotation - ref.rotation).max())
             worst = max(worst, err)
             assert err < 1e-12, (k, name, err)
-    # /scene: once, every entity on a frame of /tf or the base.
+    # The srex segments are drawn off their straps (the arm on cuffs), the ideal ones on them.
+    assert moved > 1e-4 if profile == "srex" else moved < 1e-12, moved
+    # /scene: once, every entity on a frame of /tf or the base (the strap frames are not drawn).
     assert len(scenes) == 1
-    frames = set(rel) | {"base_link"}
+    frames = (set(rel) - {f"{s}_strap" for s in segments}) | {"base_link"}
     assert {e["frame_id"] for e in scenes[0]["entities"]} == frames
     assert all(e["frame_locked"] for e in scenes[0]["entities"])
 

@@ -80,6 +80,8 @@ mod _mstfl {
         m.add("STSMC_SWEEP_LAMBDA2", srex_report::reproduce::STSMC_SWEEP_LAMBDA2.to_vec())?;
         m.add("TERM_NAMES", mstfl_core::Output::<f64, 7>::TERM_NAMES.to_vec())?;
         m.add("JOINT_SIGNALS", srex_sim::JOINT_SIGNALS.iter().map(|s| s.0).collect::<Vec<_>>())?;
+        m.add("ARM_SIGNALS", srex_sim::ARM_SIGNALS.iter().map(|s| s.0).collect::<Vec<_>>())?;
+        m.add("ARM_TOPIC", srex_report::ARM_TOPIC)?;
         m.add("TOPICS", srex_report::TOPICS.to_vec())?;
         m.add("SCENE_TOPICS", srex_report::SCENE_TOPICS.to_vec())?;
         m.add("RUN_FIGURES", srex_report::RUN_FIGURES.to_vec())?;

@@ -5,7 +5,7 @@
 //!
 //! | piece | items |
 //! |---|---|
-//! | logs | [`write_mcap`], [`write_mcap_file`], [`McapLog`] (streaming, flushed every [`FLUSH_INTERVAL_S`]), [`read_mcap`], [`read_mcap_prefix`] (a cut file), [`read_mcap_attachments`], [`write_csv`], [`write_csv_file`], [`TOPICS`], [`SCENE_TOPICS`] |
+//! | logs | [`write_mcap`], [`write_mcap_file`], [`McapLog`] (streaming, flushed every [`FLUSH_INTERVAL_S`]), [`read_mcap`], [`read_mcap_prefix`] (a cut file), [`read_mcap_attachments`], [`write_csv`], [`write_csv_file`], [`TOPICS`], [`SCENE_TOPICS`], [`ARM_TOPIC`] |
 //! | the 3-D scene (Foxglove's 3-D panel) | [`scene`]: [`Scene`] (frames, URDF, primitives; [`Scene::srex`], [`Scene::of_run`]) for the `/tf`, `/scene`, `/robot_description` topics and the URDF attachment |
 //! | files that are never half-written | [`atomic`]: temporary, `fsync`, rename; errors name the file |
 //! | run directories | [`run_dir`]: [`run_dir::RunDir`], the manifest written last, refusing or replacing a used directory |

@@ -464,7 +464,7 @@ impl<W: Write, const N: usize> McapLog<W, N> {
         Ok(())
     }
 
-    /// Logs one sample (its five messages; every `decimate`-th sample only) and flushes when
+    /// Logs one sample (its five messages, six with the arm, and `/tf` when due; every `decimate`-th sample only) and flushes when
     /// the sample is at or past the next multiple of the flush interval.
     pub fn push(&mut self, s: &Sample<'_, N>) -> Result<(), LogError> {
         let k = self.seen;

@@ -98,14 +98,16 @@ pub fn strap_frame(segment: &str) -> String {
 /// Robot name of the URDF of [`Scene::srex`].
 pub const SREX_ROBOT_NAME: &str = "srex";
 
-/// A frame fixed to a link, drawn as a cylinder (a subject's arm segment).
+/// A subject's arm segment strapped to a link, drawn as a cylinder: its strap frame
+/// ([`strap_frame`]) is fixed to the link at `offset` (in the URDF), the segment frame itself
+/// is at `⁰Tₗ(q_h) · offset` under `base_link` (module docs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SegmentFrame {
     /// Frame name (also its URDF link name), e.g. `"upper_arm"`.
     pub name: String,
     /// Index of the link it is fixed to (0-based: link `i + 1`).
     pub link: usize,
-    /// Pose of the frame in the link's frame (m, unit quaternion).
+    /// Pose of the frame in the link's frame, the strap offset (m, unit quaternion).
     pub offset: Isometry3<f64>,
     /// Direction of the segment in its own frame (unit vector); the segment runs from the
     /// frame's origin `length_m` along it.

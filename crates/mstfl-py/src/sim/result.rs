@@ -78,7 +78,9 @@ pub fn py_callable(py: Python<'_>, module: &str, name: &str, cell: &'static PyOn
 /// Signals: `t` (T,) s; `q`, `qd` true state; `q_meas`, `qd_meas` measured; `q_d`, `qd_d`,
 /// `qdd_d` reference; `tau` commanded torque; `tau_ex` disturbance; `error` = q − q_d — all
 /// (T, 7) in rad, rad/s, rad/s², N·m; `x_d`, `x`, `cartesian_error` (T, 3) m (tool position);
-/// `terms` dict of controller terms (T, 7) named as `term_names` (see `Output`).
+/// `terms` dict of controller terms (T, 7) named as `term_names` (see `Output`); `q_h`,
+/// `qd_h` the subject's arm on cuffs (`ARM_SIGNALS`; (T, 7) rad, rad/s) for a run with one
+/// (the `srex` profile with a subject), else `None`.
 #[pyclass(name = "RunResult", module = "mstfl", frozen)]
 pub struct PyRunResult(pub Arc<RunResult>);
 
@@ -129,6 +131,17 @@ impl PyRunResult {
     #[getter]
     fn tau_ex<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         series_out(py, &self.0.recording.tau_ex)
+    }
+    /// The subject's arm joint position `q_h`, rad, (T, 7), in the exoskeleton's joint
+    /// coordinates: the arm on compliant cuffs of the `srex` profile; `None` for a run without one.
+    #[getter]
+    fn q_h<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.0.recording.has_arm().then(|| series_out(py, &self.0.recording.q_h))
+    }
+    /// The subject's arm joint velocity `qd_h`, rad/s, (T, 7); `None` as for `q_h`.
+    #[getter]
+    fn qd_h<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.0.recording.has_arm().then(|| series_out(py, &self.0.recording.qd_h))
     }
     /// Desired tool position, m, (T, 3).
     #[getter]
