@@ -261,10 +261,11 @@ def test_mcap_scene_is_pinocchio_forward_kinematics_of_its_urdf(tmp_path, profil
         assert r.q_h.shape == r.qd_h.shape == r.q.shape and np.isfinite(r.q_h).all()
         assert np.abs(r.q_h - r.q).max() > 1e-3, "the cuffs deflect"
         frame = r.to_pandas()
-        assert [f"q_h_{j}" for j in range(7)] <= list(frame.columns)
+        assert {f"{g}_{j}" for g in ("q_h", "qd_h") for j in range(7)} <= set(frame.columns)
         np.testing.assert_array_equal(frame["q_h_3"].to_numpy(), r.q_h[:, 3])
     else:
         assert r.q_h is None and r.qd_h is None
+        assert not [c for c in r.to_pandas().columns if c.startswith(("q_h_", "qd_h_"))]
     segments = ("upper_arm", "forearm", "hand")
     path = tmp_path / "run.mcap"
     r.save_mcap(path)

@@ -74,3 +74,37 @@ fn bad_profile_flags_fail_cleanly() {
         assert!(err.contains(want), "{args:?}: the message must name {want:?}: {err}");
     }
 }
+
+/// `simulate --profile srex --out`: the arm on cuffs is in the CSV (`q_h_i`, `qd_h_i`) and in
+/// the streamed MCAP (`/arm_state`, one per sample; the segments on `/tf` hang from
+/// `base_link`); the ideal profile's files have neither.
+#[test]
+fn srex_profile_logs_the_arm_and_the_ideal_does_not() {
+    for (profile, arm) in [("srex", true), ("ideal", false)] {
+        let dir = format!("{}/cli-arm-{profile}", env!("CARGO_TARGET_TMPDIR"));
+        let _ = std::fs::remove_dir_all(&dir);
+        let (code, _, err) = mstfl(&["simulate", "--profile", profile, "--plant", "analytic", "--duration", "0.3", "--out", &dir]);
+        assert_eq!(code, 0, "{err}");
+        let files: Vec<std::path::PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+        let find = |ext: &str| files.iter().find(|p| p.extension().is_some_and(|e| e == ext)).unwrap_or_else(|| panic!("a .{ext} in {dir}")).clone();
+        let csv = std::fs::read_to_string(find("csv")).unwrap();
+        let mut lines = csv.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let rows = lines.count();
+        for j in 0..7 {
+            for g in ["q_h", "qd_h"] {
+                assert_eq!(header.contains(&format!("{g}_{j}").as_str()), arm, "{profile}: column {g}_{j}");
+            }
+        }
+        let msgs = srex_report::read_mcap(&std::fs::read(find("mcap")).unwrap()).unwrap();
+        let count = |topic: &str| msgs.iter().filter(|m| m.topic == topic).count();
+        assert_eq!(count("/joint_state"), rows);
+        assert_eq!(count(srex_report::ARM_TOPIC), if arm { rows } else { 0 }, "{profile}");
+        let tf = msgs.iter().find(|m| m.topic == "/tf").unwrap();
+        for t in tf.data["transforms"].as_array().unwrap() {
+            if ["upper_arm", "forearm", "hand"].contains(&t["child_frame_id"].as_str().unwrap()) {
+                assert_eq!(t["parent_frame_id"], "base_link");
+            }
+        }
+    }
+}
