@@ -362,6 +362,17 @@ class _Controller(Generic[_G]):
     def step(
         self, q: _ArrayLike, qd: _ArrayLike, q_d: _ArrayLike, qd_d: _ArrayLike, qdd_d: _ArrayLike, dt: float = ..., *, out: Optional[_FloatArray] = None
     ) -> _FloatArray: ...
+    def step_packed(self, x: _FloatArray, dt: float, out: _FloatArray, /) -> _FloatArray:
+        """One step on packed inputs, the fast form of ``step(*x, dt, out=out)``.
+
+        ``x``: C-contiguous float64 ndarray of shape (5, n), rows q (rad), qd (rad/s), q_d (rad),
+        qd_d (rad/s), qdd_d (rad/s²); ``dt`` in s; τ (N·m) is written into ``out`` (writeable
+        C-contiguous float64, shape (n,)) and ``out`` is returned. Positional only; no
+        conversion (anything else raises ArrayError naming ``x`` or ``out``). The result is
+        bit-identical to ``step``'s, and a bad input raises the same ControllerFault (its
+        ``argument`` names the row) and latches the fault until ``reset()``.
+        """
+        ...
     def step_terms(self, q: _ArrayLike, qd: _ArrayLike, q_d: _ArrayLike, qd_d: _ArrayLike, qdd_d: _ArrayLike, dt: float = ...) -> Output: ...
     def reset(self) -> None: ...
     @property

@@ -324,3 +324,138 @@ def test_names_default_configuration_and_recommended_m_bar():
         mstfl.recommended_m_bar(srex, samples=0)
     with pytest.raises(mstfl.ModelError, match="scale"):
         mstfl.model_free_m_bar(srex, float("nan"))
+
+
+def _packed_pair_makers(n):
+    nom = lambda: mstfl.ConstantInertia(np.linspace(0.5, 1.5, n))  # noqa: E731
+    return [
+        lambda: mstfl.Mstfltdc(mstfl.MstflGains.uniform(3.2, 10, 2, 0.5, 0.5, 15, n=n), nom()),
+        lambda: mstfl.Stsmc(mstfl.StsmcGains.paper(n=n), nom()),
+        lambda: mstfl.Tdc(mstfl.PdGains(n=n), nom()),
+        lambda: mstfl.Ctc(mstfl.PdGains.critically_damped(20.0, n=n), mstfl.RneaNominal(mstfl.Model.from_urdf_str(_chain(n), "base", "tip"))),
+        lambda: mstfl.Pid(mstfl.PidGains(200.0, np.full(n, 100.0), 10.0), nom()),
+    ]
+
+
+def _chain(n):
+    links = ['<link name="base"/>']
+    joints = []
+    for i in range(n):
+        links.append(f'<link name="l{i}"><inertial><origin xyz="0 0 0.05"/><mass value="1.0"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>')
+        parent = "base" if i == 0 else f"l{i - 1}"
+        joints.append(f'<joint name="j{i}" type="revolute"><parent link="{parent}"/><child link="l{i}"/><origin xyz="0 0 0.1"/><axis xyz="0 {i % 2} {1 - i % 2}"/><limit lower="-3" upper="3" effort="50" velocity="3"/></joint>')
+    links.append('<link name="tip"/>')
+    joints.append(f'<joint name="jtip" type="fixed"><parent link="l{n - 1}"/><child link="tip"/></joint>')
+    return '<robot name="c">' + "".join(links + joints) + "</robot>"
+
+
+def _same_fault(a, b):
+    assert (a.signal, a.argument, a.joint, a.kind, str(a)) == (b.signal, b.argument, b.joint, b.kind, str(b))
+    np.testing.assert_array_equal(a.tau, b.tau)
+
+
+@pytest.mark.parametrize("n", [1, 7, 16])
+@pytest.mark.parametrize("which", range(5))
+def test_step_packed_is_bit_identical_to_step_with_the_same_faults(n, which):
+    make = _packed_pair_makers(n)[which]
+    a, b = make(), make()
+    rng = np.random.default_rng(100 * n + which)
+    out_a, out_b = np.full(n, np.nan), np.full(n, np.nan)
+    dt = mstfl.PAPER_SAMPLE_PERIOD_S
+    q = 0.1 * rng.standard_normal(n)
+    fault_at, row = 25, int(rng.integers(5))
+    for k in range(60):
+        q = q + dt * rng.standard_normal(n)
+        x = np.stack([q, rng.standard_normal(n), q + 0.01 * rng.standard_normal(n), rng.standard_normal(n), rng.standard_normal(n)])
+        if k == fault_at:
+            x[row, int(rng.integers(n))] = np.nan
+        step_dt = dt * (1.0 + 0.1 * rng.uniform(-1, 1))
+        ra = rb = None
+        try:
+            ra = a.step(*x, step_dt, out=out_a)
+        except mstfl.ControllerFault as e:
+            ra = e
+        try:
+            rb = b.step_packed(x, step_dt, out_b)
+        except mstfl.ControllerFault as e:
+            rb = e
+        if isinstance(ra, mstfl.ControllerFault):
+            assert isinstance(rb, mstfl.ControllerFault), k
+            _same_fault(ra, rb)
+            assert k >= fault_at
+            assert b.last_output is None
+        else:
+            assert rb is out_b and ra is out_a
+            assert out_a.tobytes() == out_b.tobytes(), k
+            assert a.last_output.as_dict().keys() == b.last_output.as_dict().keys()
+            for key, v in a.last_output.as_dict().items():
+                assert v.tobytes() == b.last_output.as_dict()[key].tobytes(), (k, key)
+        if k == fault_at:
+            assert isinstance(rb, mstfl.ControllerFault) and rb.argument == ["q", "qd", "q_d", "qd_d", "qdd_d"][row]
+        if k == fault_at + 5:
+            assert b.fault is not None and a.fault.kind == b.fault.kind and a.fault.joint == b.fault.joint
+            a.reset()
+            b.reset()
+    assert a.fault is None and b.fault is None
+
+
+def test_step_packed_latches_like_step():
+    ctl = mstfl.Mstfltdc(mstfl.MstflGains.paper(), mstfl.ConstantInertia(1.0))
+    out = np.zeros(7)
+    x = np.zeros((5, 7))
+    x[1, 4] = np.inf
+    with pytest.raises(mstfl.ControllerFault) as ei:
+        ctl.step_packed(x, 1e-3, out)
+    assert (ei.value.signal, ei.value.argument, ei.value.joint, ei.value.kind) == ("velocity", "qd", 4, "non_finite")
+    with pytest.raises(mstfl.ControllerFault) as again:
+        ctl.step_packed(np.zeros((5, 7)), 1e-3, out)
+    assert again.value.kind == "latched"
+    with pytest.raises(mstfl.ControllerFault, match="latched|latch"):
+        ctl.step(*np.zeros((5, 7)))
+    ctl.reset()
+    assert ctl.step_packed(np.zeros((5, 7)), 1e-3, out) is out
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        [[0.0] * 7] * 5,
+        np.zeros((5, 7), dtype=np.float32),
+        np.zeros((5, 7), dtype=">f8"),
+        np.zeros((7, 5)).T,
+        np.zeros((5, 14))[:, ::2],
+        np.zeros((5, 6)),
+        np.zeros((4, 7)),
+        np.zeros(35),
+        np.zeros((5, 7, 1)),
+    ],
+)
+def test_bad_packed_x_is_an_array_error_before_the_step(bad):
+    ctl = mstfl.Mstfltdc(mstfl.MstflGains.paper(), mstfl.ConstantInertia(1.0))
+    with pytest.raises(mstfl.ArrayError, match=r"^x: expected a C-contiguous float64 ndarray of shape \(5, 7\)"):
+        ctl.step_packed(bad, 1e-3, np.zeros(7))
+    assert ctl.last_output is None
+
+
+@pytest.mark.parametrize("bad", [np.zeros(7, dtype=np.float32), np.zeros(6), np.zeros(14)[::2], None, "read-only"])
+def test_bad_packed_out_is_an_array_error_before_the_step(bad):
+    ctl = mstfl.Mstfltdc(mstfl.MstflGains.paper(), mstfl.ConstantInertia(1.0))
+    if isinstance(bad, str):
+        bad = np.zeros(7)
+        bad.flags.writeable = False
+    with pytest.raises(mstfl.ArrayError, match=r"^out: expected a writeable C-contiguous float64 ndarray of shape \(7,\)"):
+        ctl.step_packed(np.zeros((5, 7)), 1e-3, bad)
+    assert ctl.last_output is None
+
+
+def test_step_packed_is_positional_only_and_out_may_alias_x():
+    ctl = mstfl.Tdc(mstfl.PdGains(), mstfl.ConstantInertia(1.0), mstfl.Config.law_only())
+    ref = mstfl.Tdc(mstfl.PdGains(), mstfl.ConstantInertia(1.0), mstfl.Config.law_only())
+    with pytest.raises(TypeError):
+        ctl.step_packed(x=np.zeros((5, 7)), dt=1e-3, out=np.zeros(7))
+    x = np.zeros((5, 7))
+    x[2] = np.linspace(-1, 1, 7)
+    want = ref.step(*x.copy(), 1e-3)
+    r = ctl.step_packed(x, 1e-3, x[4])  # out is row qdd_d of x: read before written
+    assert r.base is x
+    np.testing.assert_array_equal(x[4], want)

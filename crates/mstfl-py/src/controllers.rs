@@ -2,7 +2,7 @@
 //! nominal models and the five controllers behind one step interface, for 1 to `MAX_N`
 //! joints (the count is read from the gains; nominal and limits must agree with it).
 
-use crate::convert::{PerJoint, any_n, joint_count, match_n, out_fields, vec_any, vec_out, with_n, write_fields};
+use crate::convert::{PerJoint, any_n, joint_count, match_n, out_fields, packed_rows, vec_any, vec_out, with_n, write_fields};
 use crate::errors::{controller_fault, gain_error, kind_name, signal_names};
 use crate::exclusive::Exclusive;
 use crate::gains::{AnyMstflGains, AnyPdGains, AnyPidGains, AnyStsmcGains, PyMstflGains, PyPdGains, PyPidGains, PyStsmcGains, params, per_joint_class};
@@ -576,7 +576,25 @@ impl<const N: usize> Ctl<N> {
     fn step(&mut self, py: Python<'_>, x: [&Bound<'_, PyAny>; 5], dt: f64) -> PyResult<&Output<f64, N>> {
         let meas = Measurement { q: vec_any::<N>(x[0], "q")?, qd: vec_any::<N>(x[1], "qd")? };
         let reference = Reference { q: vec_any::<N>(x[2], "q_d")?, qd: vec_any::<N>(x[3], "qd_d")?, qdd: vec_any::<N>(x[4], "qdd_d")? };
-        match self.law.step_into(&meas, &reference, dt, &mut self.out) {
+        self.step_on(py, &meas, &reference, dt)
+    }
+
+    /// `step_packed`: one step on `x`, a C-contiguous float64 ndarray `(5, N)` (rows q, qd,
+    /// q_d, qd_d, qdd_d; rad, rad/s, rad/s²), τ (N·m) written into `out` (checked first, as
+    /// `step` checks `out=`).
+    #[inline(always)]
+    fn step_packed(&mut self, py: Python<'_>, x: &Bound<'_, PyAny>, dt: f64, out: &Bound<'_, PyAny>) -> PyResult<()> {
+        let dst = out_fields(out, N)?;
+        let [q, qd, q_d, qd_d, qdd_d] = packed_rows::<5, N>(x, "x")?;
+        let tau = &self.step_on(py, &Measurement { q, qd }, &Reference { q: q_d, qd: qd_d, qdd: qdd_d }, dt)?.tau;
+        write_fields(dst, tau);
+        Ok(())
+    }
+
+    /// The step both entry points share: `step_into`, the fault mapped to ControllerFault.
+    #[inline(always)]
+    fn step_on(&mut self, py: Python<'_>, meas: &Measurement<f64, N>, reference: &Reference<f64, N>, dt: f64) -> PyResult<&Output<f64, N>> {
+        match self.law.step_into(meas, reference, dt, &mut self.out) {
             Ok(()) => {
                 self.has_last = true;
                 Ok(&self.out)
@@ -615,6 +633,8 @@ macro_rules! controller_class {
         #[doc = "`step(q, qd, q_d, qd_d, qdd_d, dt=PAPER_SAMPLE_PERIOD_S, *, out=None)` returns the torque τ (N·m, (n,))"]
         #[doc = "and keeps the per-term breakdown in `last_output`; with `out=` (a writeable C-contiguous"]
         #[doc = "float64 array (n,)) τ is written there and `out` returned, so a loop allocates nothing."]
+        #[doc = "`step_packed(x, dt, out)` is the fast form of `step(*x, dt, out=out)`: `x` a C-contiguous"]
+        #[doc = "float64 ndarray (5, n), rows q, qd, q_d, qd_d, qdd_d; positional only, no conversion."]
         #[doc = "`step_terms(...)` returns the breakdown (an Output). Inputs: float array-likes of shape"]
         #[doc = "(n,) in rad, rad/s, rad/s² (1-D float64 ndarrays take the fast path); `dt` in s. The"]
         #[doc = "joint count n is the gains'; the nominal and `config.limits` must have the same. A"]
@@ -681,6 +701,19 @@ macro_rules! controller_class {
                         _ => Ok(vec_out(py, tau).into_any()),
                     }
                 })
+            }
+
+            /// One control step on packed inputs, the fast entry point: `x` a C-contiguous float64
+            /// ndarray of shape (5, n), rows q (rad), qd (rad/s), q_d (rad), qd_d (rad/s), qdd_d
+            /// (rad/s²); `dt` in s; τ (N·m) written into `out` (a writeable C-contiguous float64
+            /// array (n,)) and `out` returned. Positional only, no conversion: anything else raises
+            /// ArrayError naming `x` or `out`. Otherwise exactly `step(*x, dt, out=out)`: the same
+            /// result bit for bit, the same ControllerFault (its `argument` names the row) and latch.
+            #[pyo3(signature = (x, dt, out, /))]
+            fn step_packed<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>, dt: f64, out: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+                let mut inner = self.inner.lock(py, "step_packed")?;
+                match_n!(AnyCtl, &mut *inner, c => c.step_packed(py, x, dt, out))?;
+                Ok(out.clone())
             }
 
             /// One control step: returns the whole per-term breakdown (an Output).

@@ -226,6 +226,56 @@ pub fn vec_any<const D: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<S
     Ok(SVector::from_fn(|i, _| v[[i]]))
 }
 
+/// The packed inputs of `step_packed`: `obj` must be a native float64 ndarray of shape
+/// `(R, D)` with the C-contiguous flag set; row `r` is returned as the `r`-th vector. One type
+/// check, one shape/descriptor/flag check and one copy of `R·D` values; anything else (a list,
+/// another dtype, a non-contiguous view, a wrong shape) is an `ArrayError` naming `name`
+/// (no `numpy.asarray` fallback: the packed entry point is the fast one).
+#[inline(always)]
+pub fn packed_rows<const R: usize, const D: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[SVector<f64, D>; R]> {
+    let (array_type, f64_descr) = array_type_and_f64_descr(obj.py());
+    // SAFETY: the GIL is held; the type check guards the cast to an array object, whose `nd`,
+    // `dimensions`, `descr` and `flags` are then valid to read; a C-contiguous (R, D) float64
+    // array holds its R·D values in one block from `data` (row r at r·D, possibly unaligned:
+    // copied bytewise). The values are copied before any Python code can run (see `vec_fast`).
+    unsafe {
+        let tp = pyo3::ffi::Py_TYPE(obj.as_ptr());
+        if tp == array_type || pyo3::ffi::PyType_IsSubtype(tp, array_type) != 0 {
+            let f = npyffi::_PyArray_GET_ITEM_DATA(obj.as_ptr().cast());
+            let ok = (*f).nd == 2
+                && *(*f).dimensions == R as npyffi::npy_intp
+                && *(*f).dimensions.add(1) == D as npyffi::npy_intp
+                && (*f).descr == f64_descr
+                && (*f).flags & npyffi::NPY_ARRAY_C_CONTIGUOUS != 0;
+            if ok {
+                let mut rows = [SVector::<f64, D>::zeros(); R];
+                let src = (*f).data.cast::<u8>();
+                for (r, v) in rows.iter_mut().enumerate() {
+                    let bytes = D * core::mem::size_of::<f64>();
+                    core::ptr::copy_nonoverlapping(src.add(r * bytes), v.as_mut_ptr().cast::<u8>(), bytes);
+                }
+                return Ok(rows);
+            }
+        }
+    }
+    Err(packed_error(obj, name, &[R, D]))
+}
+
+/// The `ArrayError` of [`packed_rows`]: what was expected and what `obj` is.
+#[cold]
+#[inline(never)]
+fn packed_error(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyErr {
+    let got = match obj.cast::<numpy::PyUntypedArray>() {
+        Ok(a) => {
+            let dtype = a.dtype().str().map(|s| s.to_string()).unwrap_or_else(|_| "?".into());
+            let order = if a.is_c_contiguous() { "C-contiguous" } else { "not C-contiguous" };
+            format!("an ndarray of shape {}, dtype {dtype}, {order}", shape_str(a.shape()))
+        }
+        Err(_) => format!("a {}", obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into())),
+    };
+    errors::array_error(obj.py(), format!("{name}: expected a C-contiguous float64 ndarray of shape {} (no conversion on this entry point), got {got}", shape_str(shape)))
+}
+
 /// The `out=` argument of the steps: a writeable C-contiguous float64 ndarray of shape
 /// `(len,)`, checked before the step runs (a loop that passes it allocates nothing).
 pub fn out_fields(out: &Bound<'_, PyAny>, len: usize) -> PyResult<OutFields> {
