@@ -14,9 +14,21 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 published=(mstfl-core srex-model srex-sim srex-report srex-sweep mstfl-cli mstfl-c)
 
-CARGO_PROFILE_DEV_DEBUG=0 cargo package --locked --workspace --exclude mstfl --exclude mstfl-py
-
 version=$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(next(p["version"] for p in json.load(sys.stdin)["packages"] if p["name"]=="mstfl-core"))')
+
+# Cargo verifies a crate against its siblings through a temporary local registry and unpacks
+# each sibling into $CARGO_HOME/registry/src/-<hash of the registry's path>/<crate>-<version>;
+# it never unpacks again over an existing directory. A second packaging run from the same
+# checkout path with the same version but changed code (every CI run of this repository)
+# would verify against the first run's sources: seen here as srex-report failing to build
+# against a week-old srex-model. Remove our crates' unpacked copies from those path-hashed
+# registries (their directory names start with "-"; crates.io's do not) first.
+cargo_home=${CARGO_HOME:-$HOME/.cargo}
+for c in "${published[@]}"; do
+    rm -rf "$cargo_home"/registry/src/-*/"$c-$version"
+done
+
+CARGO_PROFILE_DEV_DEBUG=0 cargo package --locked --workspace --exclude mstfl --exclude mstfl-py
 for c in "${published[@]}"; do
     crate="target/package/$c-$version.crate"
     [ -f "$crate" ] || { echo "missing package $crate" >&2; exit 1; }
