@@ -245,12 +245,14 @@ pub fn config(a: &SimulateArgs) -> Result<RunConfig, String> {
 /// says `interrupted` with `stopped_at_s`, and the exit code is 130 (SIGINT) or 143 (SIGTERM).
 pub fn run_simulate(a: &SimulateArgs, signals: &Signals) -> Result<ExitCode, String> {
     let cfg = config(a)?;
+    // Validate before building the task: the triangle's inverse kinematics is the costly part
+    // of a run's set-up (seconds in a debug build), and a bad argument must not wait for it.
+    cfg.validate().map_err(|e| format!("invalid configuration: {e}"))?;
     let task: Box<dyn Trajectory<7> + Sync> = match a.task.as_str() {
         "triangle" => Box::new(task_at_speed(a.speed).map_err(|e| e.to_string())?),
         "elbow" => Box::new(JointSineTask::elbow_flexion()),
         other => return Err(format!("--task must be 'triangle' or 'elbow' (got '{other}')")),
     };
-    cfg.validate().map_err(|e| format!("invalid configuration: {e}"))?;
     let samples = cfg.steps_for(cfg.duration_s.unwrap_or_else(|| task.duration())).map_err(|e| format!("invalid configuration: {e}"))?;
     let Some(out) = &a.out else {
         return simulate(a, &cfg, task.as_ref(), samples, None, signals).map(|_| exit_code(signals));

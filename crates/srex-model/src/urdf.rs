@@ -643,7 +643,7 @@ impl<const N: usize> Model<f64, N> {
             if !sane_pose(&origin) || !f.offset.rotation.coords.iter().all(|x| x.is_finite()) {
                 return Err(FrameError::BadOffset { frame: name });
             }
-            robot.links.push(massless_link(name.clone()));
+            robot.links.push(urdf_link(name.clone(), &Inertial::zero()));
             robot.joints.push(urdf_joint(joint.clone(), urdf_rs::JointType::Fixed, f.parent_link.clone(), name.clone(), origin, [1.0, 0.0, 0.0], urdf_rs::JointLimit::default()));
             links.insert(name);
             joints.insert(joint);
@@ -655,31 +655,12 @@ impl<const N: usize> Model<f64, N> {
     fn urdf_robot(&self, robot_name: &str) -> urdf_rs::Robot {
         let big = 1e9;
         let fin = |x: f64| x.clamp(-big, big);
-        let pose = urdf_pose;
-        let link = |name: String, b: &Inertial<f64>| urdf_rs::Link {
-            name,
-            inertial: urdf_rs::Inertial {
-                origin: urdf_rs::Pose { xyz: urdf_rs::Vec3([b.com[0], b.com[1], b.com[2]]), rpy: urdf_rs::Vec3([0.0; 3]) },
-                mass: urdf_rs::Mass { value: b.mass },
-                inertia: urdf_rs::Inertia {
-                    ixx: b.inertia[(0, 0)],
-                    ixy: b.inertia[(0, 1)],
-                    ixz: b.inertia[(0, 2)],
-                    iyy: b.inertia[(1, 1)],
-                    iyz: b.inertia[(1, 2)],
-                    izz: b.inertia[(2, 2)],
-                },
-            },
-            visual: Vec::new(),
-            collision: Vec::new(),
-        };
-        let joint = urdf_joint;
         let mut links = Vec::with_capacity(N + 2);
         let mut joints = Vec::with_capacity(N + 1);
-        links.push(link(BASE_LINK.to_string(), &Inertial::zero()));
+        links.push(urdf_link(BASE_LINK.to_string(), &Inertial::zero()));
         for i in 0..N {
             let lname = link_name(i + 1);
-            links.push(link(lname.clone(), &self.links()[i]));
+            links.push(urdf_link(lname.clone(), &self.links()[i]));
             let parent = link_name(i);
             let l = &self.limits()[i];
             let a = self.axes()[i];
@@ -687,23 +668,23 @@ impl<const N: usize> Model<f64, N> {
                 JointKind::Revolute => urdf_rs::JointType::Revolute,
                 JointKind::Prismatic => urdf_rs::JointType::Prismatic,
             };
-            joints.push(joint(
+            joints.push(urdf_joint(
                 joint_name(i + 1),
                 kind,
                 parent,
                 lname,
-                pose(&self.placements()[i]),
+                urdf_pose(&self.placements()[i]),
                 [a[0], a[1], a[2]],
                 urdf_rs::JointLimit { lower: fin(l.q_min), upper: fin(l.q_max), effort: fin(l.tau_max), velocity: fin(l.qd_max), ..Default::default() },
             ));
         }
-        links.push(link(TOOL_LINK.to_string(), &Inertial::zero()));
-        joints.push(joint(
+        links.push(urdf_link(TOOL_LINK.to_string(), &Inertial::zero()));
+        joints.push(urdf_joint(
             TOOL_JOINT.to_string(),
             urdf_rs::JointType::Fixed,
             link_name(N),
             TOOL_LINK.to_string(),
-            pose(self.tool()),
+            urdf_pose(self.tool()),
             [1.0, 0.0, 0.0],
             urdf_rs::JointLimit::default(),
         ));
@@ -724,14 +705,22 @@ fn urdf_pose(iso: &Isometry3<f64>) -> urdf_rs::Pose {
     urdf_rs::Pose { xyz: urdf_rs::Vec3([t[0], t[1], t[2]]), rpy: urdf_rs::Vec3([r, p, y]) }
 }
 
-fn massless_link(name: String) -> urdf_rs::Link {
-    let z = Inertial::<f64>::zero();
+/// A URDF link carrying `b` (mass, centre of mass, inertia about the centre of mass in link
+/// axes); `Inertial::zero()` gives a massless frame link.
+fn urdf_link(name: String, b: &Inertial<f64>) -> urdf_rs::Link {
     urdf_rs::Link {
         name,
         inertial: urdf_rs::Inertial {
-            origin: urdf_rs::Pose { xyz: urdf_rs::Vec3([z.com[0], z.com[1], z.com[2]]), rpy: urdf_rs::Vec3([0.0; 3]) },
-            mass: urdf_rs::Mass { value: z.mass },
-            inertia: urdf_rs::Inertia { ixx: 0.0, ixy: 0.0, ixz: 0.0, iyy: 0.0, iyz: 0.0, izz: 0.0 },
+            origin: urdf_rs::Pose { xyz: urdf_rs::Vec3([b.com[0], b.com[1], b.com[2]]), rpy: urdf_rs::Vec3([0.0; 3]) },
+            mass: urdf_rs::Mass { value: b.mass },
+            inertia: urdf_rs::Inertia {
+                ixx: b.inertia[(0, 0)],
+                ixy: b.inertia[(0, 1)],
+                ixz: b.inertia[(0, 2)],
+                iyy: b.inertia[(1, 1)],
+                iyz: b.inertia[(1, 2)],
+                izz: b.inertia[(2, 2)],
+            },
         },
         visual: Vec::new(),
         collision: Vec::new(),
@@ -813,6 +802,15 @@ pub enum FrameError {
         /// The frame's name.
         frame: String,
     },
+}
+
+impl FrameError {
+    /// The name of the frame refused (every variant carries it).
+    pub fn frame(&self) -> &str {
+        match self {
+            FrameError::BadName { frame } | FrameError::Duplicate { frame } | FrameError::UnknownParent { frame, .. } | FrameError::BadOffset { frame } => frame,
+        }
+    }
 }
 
 impl fmt::Display for FrameError {

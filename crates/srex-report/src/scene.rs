@@ -74,6 +74,7 @@ use crate::log::LogError;
 use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector3};
 use serde::Serialize;
 use serde_json::{Value, json};
+use srex_model::urdf::MAX_ORIGIN_M;
 use srex_model::{AXIAL_GYRATION_FRACTION, BASE_LINK, ExtraFrame, FrameError, Model, Segment, SrexParams, Subject, TOOL_LINK, Workspace, forward_kinematics, link_name, srex};
 use srex_sim::RunMetadata;
 
@@ -128,6 +129,7 @@ pub struct Scene<const N: usize> {
     robot_name: String,
     links: [String; N],
     segments: Vec<SegmentFrame>,
+    /// `strap_frame(&segments[j].name)`, stored so that [`Scene::frames`] can lend them.
     strap_names: Vec<String>,
     urdf: String,
 }
@@ -154,8 +156,8 @@ impl<const N: usize> Scene<N> {
                 return Err(LogError::Option(format!("{}: {:?} is empty, not [A-Za-z0-9_], or it or its strap frame is already a frame", field("name"), s.name)));
             }
             names.extend([s.name.clone(), strap_frame(&s.name)]);
-            if !finite_iso(&s.offset) {
-                return Err(LogError::Option(format!("{}: not finite", field("offset"))));
+            if !finite_iso(&s.offset) || s.offset.translation.vector.iter().any(|x| x.abs() > MAX_ORIGIN_M) {
+                return Err(LogError::Option(format!("{}: not finite, or its translation beyond ±{MAX_ORIGIN_M} m", field("offset"))));
             }
             if !s.axis.iter().all(|x| x.is_finite()) || (s.axis.norm() - 1.0).abs() > 1e-9 {
                 return Err(LogError::Option(format!("{}: not a unit vector", field("axis"))));
@@ -167,9 +169,12 @@ impl<const N: usize> Scene<N> {
         // The model's URDF plus each segment's strap frame, fixed to its link (module docs);
         // the segment frames themselves move in `/tf` only.
         let straps: Vec<ExtraFrame> = segments.iter().map(|s| ExtraFrame { name: strap_frame(&s.name), parent_link: links[s.link].clone(), offset: s.offset }).collect();
-        let urdf = model.to_urdf_string_with_frames(robot_name, &straps).map_err(|e| {
-            let j = straps.iter().position(|f| matches!(&e, FrameError::BadName { frame } | FrameError::Duplicate { frame } | FrameError::UnknownParent { frame, .. } | FrameError::BadOffset { frame } if *frame == f.name)).unwrap_or(0);
-            LogError::Option(format!("segments[{j}].name: its strap frame: {e}"))
+        // Everything the exporter checks is checked above, field by field (strap and joint names
+        // end in `_strap` / `_strap_joint`, which no link, joint or other strap has), so this
+        // error is not expected; it is still reported, on the segment whose strap frame it names.
+        let urdf = model.to_urdf_string_with_frames(robot_name, &straps).map_err(|e: FrameError| match straps.iter().position(|f| f.name == e.frame()) {
+            Some(j) => LogError::Option(format!("segments[{j}].name: its strap frame: {e}")),
+            None => LogError::Option(format!("segments: {e}")),
         })?;
         let strap_names = straps.into_iter().map(|f| f.name).collect();
         Ok(Self { model, robot_name: robot_name.to_string(), links, segments, strap_names, urdf })

@@ -323,6 +323,11 @@ fn the_scene_of_a_run_follows_its_subject_label() {
     seg.name = "link3".into();
     let e = Scene::new(srex_model::srex(&params()), "x", vec![seg]).unwrap_err();
     assert!(e.to_string().contains("segments[0].name"), "{e}");
+    // An offset the URDF exporter would refuse (beyond ±1e6 m) is refused here, with the field.
+    let mut seg = Scene::srex(&params()).segments()[1].clone();
+    seg.offset.translation.vector[2] = 2e6;
+    let e = Scene::new(srex_model::srex(&params()), "x", vec![seg]).unwrap_err();
+    assert!(e.to_string().contains("segments[0].offset"), "{e}");
 }
 
 /// `docs/foxglove-layout.json` names topics, fields and frames that a run's MCAP has.
