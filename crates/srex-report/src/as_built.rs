@@ -22,6 +22,7 @@
 //! `max_i HP-RMS(τ_i) / τ_max,i`.
 
 use srex_model::Subject;
+use srex_sim::Trajectory as _;
 use srex_sim::{
     ConfigError, ControllerSetup, ControllerSpec, Metrics, NominalSpec, PlantKind, Profile, RunConfig, RunResult, TruthConfig, run_many_with,
 };
@@ -334,6 +335,24 @@ pub struct SrexReproduction {
     pub change: Vec<SrexRow>,
     /// The robustness study ([`robustness`]) of MSTFLTDC recommended and the tuned baselines.
     pub robust: Vec<RobustPoint>,
+    /// The sliding floor of the recommended MSTFLTDC in the sweep's setting
+    /// ([`srex_sim::sliding_floor_rms_error_rad`] of its ρ, the start offset, the sweep's
+    /// samples), rad; NaN if `recommended` has no sliding surface.
+    pub sliding_floor_rad: f64,
+}
+
+/// [`srex_sim::sliding_floor_rms_error_rad`] of `setup` (its ρ per joint) in the sweep's
+/// setting (subject A, 1×, `opts`' duration or the lap's `lap_s`); NaN for a controller
+/// without a sliding surface (TDC, CTC, PID).
+pub fn sliding_floor(setup: &ControllerSetup, opts: &SrexOptions, lap_s: f64) -> Result<f64, ConfigError> {
+    let rho: Vec<f64> = match &setup.controller {
+        ControllerSpec::Mstfltdc(g) => g.rho().iter().copied().collect(),
+        ControllerSpec::Stsmc(g) => g.rho().iter().copied().collect(),
+        _ => return Ok(f64::NAN),
+    };
+    let cfg = base(Subject::A, setup, opts.sweep_plant, opts);
+    let samples = cfg.steps_for(opts.duration_s.unwrap_or(lap_s))?;
+    Ok(srex_sim::sliding_floor_rms_error_rad(cfg.initial_offset_rad, &rho, cfg.sample_period_s, samples))
 }
 
 /// The rows of the main table: `(label, setup)`: MSTFLTDC with Table 1 gains in the paper's
@@ -416,7 +435,12 @@ pub fn reproduce_srex(opts: &SrexOptions, recommended: ControllerSetup, progress
     let robust_setups: Vec<(String, ControllerSetup)> = setups.iter().filter(|(l, _)| !l.contains("paper's configuration") && !l.contains("Table 1)")).cloned().collect();
     let rec_fn = |c: &RunConfig| srex_sim::recommended_setup(c);
     let robust = robustness(opts, &robust_setups, Some(&rec_fn), progress)?;
-    Ok(SrexReproduction { sweep, rows, runs, change, robust })
+    let lap_s = match tasks.iter().find(|(speed, _)| *speed == 1) {
+        Some((_, t)) => t.duration(),
+        None => crate::reproduce::task_at_speed(1)?.duration(),
+    };
+    let sliding_floor_rad = sliding_floor(&recommended, opts, lap_s)?;
+    Ok(SrexReproduction { sweep, rows, runs, change, robust, sliding_floor_rad })
 }
 
 /// MSTFLTDC (Table 1 gains) in the paper's configuration and in [`srex_sim::recommended_setup`]
@@ -567,6 +591,44 @@ pub fn srex_table(rep: &SrexReproduction, recommended: &ControllerSetup, elapsed
     if let Some(r) = rep.sweep.iter().find(|p| p.family == RECOMMENDED_FAMILY) {
         let dom = dominating(&rep.sweep, r).len();
         let _ = writeln!(s, "- no baseline sweep point dominates MSTFLTDC on (‖e‖_RMS, chattering): {} ({dom} do)", ok(dom == 0));
+        // MSTFLTDC's own swept configurations (Table 1 gains) against the recommendation.
+        let own: Vec<&SweepPoint> = rep
+            .sweep
+            .iter()
+            .filter(|p| p.family == "MSTFLTDC" && p.stable)
+            .filter(|p| p.metrics.rms_error_rad <= r.metrics.rms_error_rad && p.metrics.chattering_max_rel <= r.metrics.chattering_max_rel)
+            .collect();
+        let best_own = own.iter().min_by(|a, b| a.metrics.chattering_max_rel.total_cmp(&b.metrics.chattering_max_rel));
+        let _ = write!(s, "  - the recommendation itself: within the sweep's budgets: {}; {} of MSTFLTDC's own swept configurations (Table 1 gains) are at least as good on both axes", if r.admissible { "yes" } else { "NO" }, own.len());
+        match best_own {
+            Some(p) => {
+                let _ = writeln!(s, ", the smoothest {} (‖e‖ = {:.5} rad, chattering {:.4}).", p.setup, p.metrics.rms_error_rad, p.metrics.chattering_max_rel);
+            }
+            None => {
+                let _ = writeln!(s, ".");
+            }
+        }
+        let floor = rep.sliding_floor_rad;
+        if floor.is_finite() {
+            let baselines = || rep.sweep.iter().filter(|p| !p.family.starts_with("MSTFLTDC") && p.stable);
+            let below: Vec<&SweepPoint> = baselines().filter(|p| p.metrics.rms_error_rad < floor).collect();
+            let smoothest = below.iter().min_by(|a, b| a.metrics.chattering_max_rel.total_cmp(&b.metrics.chattering_max_rel));
+            let undominated: Vec<&SweepPoint> = rep.sweep.iter().filter(|p| p.family == "MSTFLTDC" && p.stable && dominating(&rep.sweep, p).is_empty()).collect();
+            let _ = write!(
+                s,
+                "  - why: on the surface s = ρe + ė the start offset decays no faster than e^(−ρt) unless s overshoots; sliding alone from the first sample (srex_sim::sliding_floor_rms_error_rad, Table 1's ρ) gives ‖e‖_RMS = {floor:.5} rad over the lap, and MSTFLTDC recommended reaches {:.5} rad. {} baseline points are below that floor",
+                r.metrics.rms_error_rad,
+                below.len()
+            );
+            match smoothest {
+                Some(p) => {
+                    let _ = writeln!(s, ", the smoothest at chattering {:.4} ({}: ‖e‖ = {:.5} rad), so with Table 1's ρ MSTFLTDC is undominated only if it chatters less than that; {} of its {} swept configurations (Table 1 gains) are undominated.", p.metrics.chattering_max_rel, p.setup, p.metrics.rms_error_rad, undominated.len(), rep.sweep.iter().filter(|p| p.family == "MSTFLTDC").count());
+                }
+                None => {
+                    let _ = writeln!(s, ".");
+                }
+            }
+        }
     }
     let unstable = rep.rows.iter().filter(|r| !r.stable).count();
     let _ = writeln!(s, "\nUnstable main-table runs: {unstable} of {}. {} sweep points. {elapsed_s:.1} s ({} threads).", rep.rows.len(), rep.sweep.len(), opts.threads);

@@ -53,6 +53,9 @@ fn srex_reproduction_metrics_are_bit_for_bit_the_docs_ones() {
         let swept = tuned(&rep.sweep, fam).and_then(|p| p.controller_setup());
         assert_eq!(swept, tuned_setup(fam), "the published tuned setup of {fam} is not the sweep's choice");
     }
+    // The sliding floor of Table 1's ρ is below what MSTFLTDC recommended reaches in the sweep.
+    let point = rep.sweep.iter().find(|p| p.family == srex_report::as_built::RECOMMENDED_FAMILY).expect("the recommended point is in the sweep");
+    assert!(rep.sliding_floor_rad.is_finite() && rep.sliding_floor_rad < point.metrics.rms_error_rad, "floor {} vs {}", rep.sliding_floor_rad, point.metrics.rms_error_rad);
     let got = srex_report::as_built::metrics_json(&rep).expect("rows serialise");
     let want = include_str!("../../../docs/srex-metrics.json");
     if got != want {

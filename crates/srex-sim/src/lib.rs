@@ -56,7 +56,7 @@ pub use metrics::{
     CHATTER_CUTOFF_HZ, Instability, LIMIT_CYCLE_HIGHPASS_HZ, LIMIT_CYCLE_MIN_AMPLITUDE_RAD, LIMIT_CYCLE_MIN_FREQUENCY_HZ, LIMIT_CYCLE_MIN_PERIODICITY, LIMIT_CYCLE_MIN_WINDOW_S,
     LIMIT_CYCLE_SEGMENTS, MAX_ERROR_BOUND_RAD, Metrics, RMS_ERROR_BOUND_RAD, SATURATION_FRACTION_BOUND, SATURATION_REL_TOL, SETTLING_BAND_RAD, Stability, TRANSIENT_S, butterworth2,
     chattering_index, chattering_per_joint, is_limit_cycle, limit_cycle, limit_cycle_per_joint, lowpass_zero_phase, max_abs, reaching_active_fraction, rms_norm, saturation_fraction, saturation_fraction_per_joint,
-    settling_time, total_variation_rate, total_variation_rate_per_joint,
+    settling_time, sliding_floor_rms_error_rad, total_variation_rate, total_variation_rate_per_joint,
 };
 pub use mstfl_core::{Measurement, Output, PAPER_SAMPLE_PERIOD_S};
 pub use plant::Plant;

@@ -401,6 +401,35 @@ impl Stability {
     }
 }
 
+/// The joint RMS error norm ([`Metrics::rms_error_rad`], same samples `k = 0 … K−1`) of a run
+/// that does nothing but slide on the surface `sᵢ = ρᵢ eᵢ + ėᵢ = 0` from a start offset
+/// `e₀` on every joint, with no other tracking error: `eᵢ,ₖ = e₀ exp(−ρᵢ k t_s)`, so
+///
+/// ```text
+/// ‖e‖_RMS² = (e₀² / K) Σᵢ Σₖ rᵢᵏ = (e₀² / K) Σᵢ (1 − rᵢᴷ) / (1 − rᵢ),   rᵢ = exp(−2 ρᵢ t_s).
+/// ```
+///
+/// The *sliding floor* of a surface slope: the reaching phase (`s` going from `ρ e₀` to 0)
+/// only adds to it unless `s` overshoots to the other sign, and so does any steady error.
+/// It is what a lap's RMS error owes to the start offset alone (rad; `offset_rad` in rad,
+/// `rho` in 1/s, one entry per joint, `sample_period_s` in s, `samples = K`). `NaN` for
+/// `samples == 0`, a non-positive or non-finite `ρᵢ` or `t_s`.
+pub fn sliding_floor_rms_error_rad(offset_rad: f64, rho: &[f64], sample_period_s: f64, samples: usize) -> f64 {
+    if samples == 0 || !(sample_period_s.is_finite() && sample_period_s > 0.0) || rho.iter().any(|r| !(r.is_finite() && *r > 0.0)) {
+        return f64::NAN;
+    }
+    let k = samples as f64;
+    let sum: f64 = rho
+        .iter()
+        .map(|r| {
+            let x = -2.0 * r * sample_period_s;
+            // (1 − r^K) / (1 − r) with r = eˣ, written with expm1 so small ρ t_s keeps its digits.
+            (x * k).exp_m1() / x.exp_m1()
+        })
+        .sum();
+    offset_rad.abs() * (sum / k).sqrt()
+}
+
 /// The detector's decision for one joint: amplitude `≥` [`LIMIT_CYCLE_MIN_AMPLITUDE_RAD`] and
 /// periodicity `≥` [`LIMIT_CYCLE_MIN_PERIODICITY`].
 pub fn is_limit_cycle(amplitude_rad: f64, periodicity: f64) -> bool {

@@ -93,6 +93,13 @@ pub fn outer_loop_rate(controller: &ControllerSpec) -> f64 {
 ///   (`TdeCheckInput::recommended_scale`);
 /// - no `ĥ` low-pass (it adds lag inside the TDE loop, DESIGN.md §3).
 ///
+/// **Limitation.** The rule weighs the TDE loop's stability and speed, not the sensor's noise:
+/// the quantised encoder's acceleration estimate (÷ `t_s²`) reaches the torque through `M̄`
+/// unfiltered. On the `srex` profile the result (Table 1 gains: `M̄ × 0.204`, aligned) is
+/// outside srex-report's chattering budget on joints 2–4, and a smaller `M̄` or a 100 Hz `ĥ`
+/// low-pass is better on both error and chattering (the `srex` reproduction's "Targets"
+/// section, `mstfl reproduce --profile srex`).
+///
 /// Errors when a field of `cfg` is invalid (as [`RunConfig::validate`] names it) or no scale
 /// keeps the loop stable (naming `nominal`).
 pub fn recommended_setup(cfg: &RunConfig) -> Result<ControllerSetup, ConfigError> {

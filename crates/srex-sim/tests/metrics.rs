@@ -340,3 +340,31 @@ fn delayed_measurement_run_is_unstable_and_default_is_stable() {
     assert!(ok.stable(), "{:?}", ok.stability().describe());
     assert_eq!(ok.metrics.saturation_fraction, 0.0);
 }
+
+/// The closed form against the explicit sum of the definition, and its continuous-time
+/// limit `e₀ √(n (1 − e^{−2ρT}) / (2ρT))` for `t_s → 0`.
+#[test]
+fn sliding_floor_is_the_sum_it_names() {
+    let (e0, ts, k) = (5f64.to_radians(), 0.00125, 12_000usize);
+    let rho = [3.2, 3.2, 10.0, 20.0];
+    let mut sum = 0.0;
+    for r in rho {
+        for i in 0..k {
+            sum += (e0 * (-r * i as f64 * ts).exp()).powi(2);
+        }
+    }
+    let direct = (sum / k as f64).sqrt();
+    let closed = sliding_floor_rms_error_rad(e0, &rho, ts, k);
+    assert!((closed - direct).abs() <= 1e-12 * direct, "{closed} vs {direct}");
+    // Seven joints at Table 1's ρ = 3.2 over the 15 s lap: 0.02361 rad (0.02357 in continuous time).
+    let table1 = sliding_floor_rms_error_rad(e0, &[3.2; 7], ts, k);
+    let t = k as f64 * ts;
+    let continuous = e0 * (7.0 * (1.0 - (-2.0 * 3.2 * t).exp()) / (2.0 * 3.2 * t)).sqrt();
+    assert!((table1 - 0.023612).abs() < 5e-6 && (continuous - 0.023565).abs() < 5e-6, "{table1} {continuous}");
+    let fine = sliding_floor_rms_error_rad(e0, &[3.2; 7], ts / 100.0, k * 100);
+    assert!((fine - continuous).abs() < 1e-3 * continuous, "{fine} vs {continuous}");
+    assert!(sliding_floor_rms_error_rad(-e0, &[3.2; 7], ts, k) == table1);
+    for bad in [sliding_floor_rms_error_rad(e0, &[0.0], ts, k), sliding_floor_rms_error_rad(e0, &[3.2], f64::NAN, k), sliding_floor_rms_error_rad(e0, &[3.2], ts, 0)] {
+        assert!(bad.is_nan());
+    }
+}
