@@ -97,7 +97,7 @@ pub fn tuning_grid() -> Vec<(&'static str, ControllerSetup)> {
     for scale in [0.1, 0.2, 0.3, 0.5, 0.72, 1.0] {
         for fc in [0.0, 100.0, 200.0] {
             for aligned in [false, true] {
-                g.push(("MSTFLTDC", tde(ControllerSpec::Mstfltdc(paper), scale, fc, aligned)));
+                g.push((MSTFLTDC_FAMILY, tde(ControllerSpec::Mstfltdc(paper), scale, fc, aligned)));
             }
         }
     }
@@ -183,6 +183,26 @@ pub fn tuned_setup(family: &str) -> Option<ControllerSetup> {
 
 /// Families of [`tuning_grid`], in table order.
 pub const FAMILIES: [&str; 7] = ["MSTFLTDC", "MSTFLTDC tuned gains", "STSMC model-free", "STSMC RNEA", "TDC", "CTC", "PID"];
+
+/// The family of [`FAMILIES`] that is MSTFLTDC with Table 1 gains (the recommendation's family).
+pub const MSTFLTDC_FAMILY: &str = FAMILIES[0];
+
+/// Whether a sweep point is a baseline: any family but MSTFLTDC's (its Table 1 configurations,
+/// its tuned gains and the recommendation).
+fn is_baseline(p: &SweepPoint) -> bool {
+    !p.family.starts_with(MSTFLTDC_FAMILY)
+}
+
+/// `p` at least as good as `r` on both axes of the comparison, (RMS error, per-joint
+/// chattering): `≤` on both (weak dominance; [`dominating`] also asks for one `<`).
+fn at_least_as_good(p: &SweepPoint, r: &SweepPoint) -> bool {
+    p.metrics.rms_error_rad <= r.metrics.rms_error_rad && p.metrics.chattering_max_rel <= r.metrics.chattering_max_rel
+}
+
+/// The point with the smallest per-joint chattering.
+fn smoothest<'a>(points: impl IntoIterator<Item = &'a SweepPoint>) -> Option<&'a SweepPoint> {
+    points.into_iter().min_by(|a, b| a.metrics.chattering_max_rel.total_cmp(&b.metrics.chattering_max_rel))
+}
 
 /// One sweep point.
 #[derive(Clone, Debug, Serialize)]
@@ -287,11 +307,7 @@ pub fn tuned<'a>(points: &'a [SweepPoint], family: &str) -> Option<&'a SweepPoin
 /// both `≤` and one `<`.
 pub fn dominating<'a>(points: &'a [SweepPoint], reference: &SweepPoint) -> Vec<&'a SweepPoint> {
     let (e, c) = (reference.metrics.rms_error_rad, reference.metrics.chattering_max_rel);
-    points
-        .iter()
-        .filter(|p| !p.family.starts_with("MSTFLTDC") && p.stable)
-        .filter(|p| p.metrics.rms_error_rad <= e && p.metrics.chattering_max_rel <= c && (p.metrics.rms_error_rad < e || p.metrics.chattering_max_rel < c))
-        .collect()
+    points.iter().filter(|p| is_baseline(p) && p.stable && at_least_as_good(p, reference) && (p.metrics.rms_error_rad < e || p.metrics.chattering_max_rel < c)).collect()
 }
 
 /// One row of the `srex` main table.
@@ -592,13 +608,8 @@ pub fn srex_table(rep: &SrexReproduction, recommended: &ControllerSetup, elapsed
         let dom = dominating(&rep.sweep, r).len();
         let _ = writeln!(s, "- no baseline sweep point dominates MSTFLTDC on (‖e‖_RMS, chattering): {} ({dom} do)", ok(dom == 0));
         // MSTFLTDC's own swept configurations (Table 1 gains) against the recommendation.
-        let own: Vec<&SweepPoint> = rep
-            .sweep
-            .iter()
-            .filter(|p| p.family == "MSTFLTDC" && p.stable)
-            .filter(|p| p.metrics.rms_error_rad <= r.metrics.rms_error_rad && p.metrics.chattering_max_rel <= r.metrics.chattering_max_rel)
-            .collect();
-        let best_own = own.iter().min_by(|a, b| a.metrics.chattering_max_rel.total_cmp(&b.metrics.chattering_max_rel));
+        let own: Vec<&SweepPoint> = rep.sweep.iter().filter(|p| p.family == MSTFLTDC_FAMILY && p.stable && at_least_as_good(p, r)).collect();
+        let best_own = smoothest(own.iter().copied());
         let _ = write!(s, "  - the recommendation itself: within the sweep's budgets: {}; {} of MSTFLTDC's own swept configurations (Table 1 gains) are at least as good on both axes", if r.admissible { "yes" } else { "NO" }, own.len());
         match best_own {
             Some(p) => {
@@ -610,19 +621,23 @@ pub fn srex_table(rep: &SrexReproduction, recommended: &ControllerSetup, elapsed
         }
         let floor = rep.sliding_floor_rad;
         if floor.is_finite() {
-            let baselines = || rep.sweep.iter().filter(|p| !p.family.starts_with("MSTFLTDC") && p.stable);
-            let below: Vec<&SweepPoint> = baselines().filter(|p| p.metrics.rms_error_rad < floor).collect();
-            let smoothest = below.iter().min_by(|a, b| a.metrics.chattering_max_rel.total_cmp(&b.metrics.chattering_max_rel));
-            let undominated: Vec<&SweepPoint> = rep.sweep.iter().filter(|p| p.family == "MSTFLTDC" && p.stable && dominating(&rep.sweep, p).is_empty()).collect();
+            let below: Vec<&SweepPoint> = rep.sweep.iter().filter(|p| is_baseline(p) && p.stable && p.metrics.rms_error_rad < floor).collect();
+            let undominated = rep.sweep.iter().filter(|p| p.family == MSTFLTDC_FAMILY && p.stable && dominating(&rep.sweep, p).is_empty()).count();
+            let own_total = rep.sweep.iter().filter(|p| p.family == MSTFLTDC_FAMILY).count();
+            // The ρ the floor was computed with: the recommendation's own gains.
+            let rho = match r.controller_setup().map(|c| c.controller) {
+                Some(ControllerSpec::Mstfltdc(g)) => rho_text(g.rho().as_slice()),
+                _ => "?".into(),
+            };
             let _ = write!(
                 s,
-                "  - why: on the surface s = ρe + ė the start offset decays no faster than e^(−ρt) unless s overshoots; sliding alone from the first sample (srex_sim::sliding_floor_rms_error_rad, Table 1's ρ) gives ‖e‖_RMS = {floor:.5} rad over the lap, and MSTFLTDC recommended reaches {:.5} rad. {} baseline points are below that floor",
+                "  - why: on the surface s = ρe + ė the start offset decays no faster than e^(−ρt) unless s overshoots; sliding alone from the first sample (srex_sim::sliding_floor_rms_error_rad, ρ = {rho} s⁻¹) gives ‖e‖_RMS = {floor:.5} rad over the lap, and MSTFLTDC recommended reaches {:.5} rad. {} baseline points are below that floor",
                 r.metrics.rms_error_rad,
                 below.len()
             );
-            match smoothest {
+            match smoothest(below.iter().copied()) {
                 Some(p) => {
-                    let _ = writeln!(s, ", the smoothest at chattering {:.4} ({}: ‖e‖ = {:.5} rad), so with Table 1's ρ MSTFLTDC is undominated only if it chatters less than that; {} of its {} swept configurations (Table 1 gains) are undominated.", p.metrics.chattering_max_rel, p.setup, p.metrics.rms_error_rad, undominated.len(), rep.sweep.iter().filter(|p| p.family == "MSTFLTDC").count());
+                    let _ = writeln!(s, ", the smoothest at chattering {:.4} ({}: ‖e‖ = {:.5} rad), so with this ρ MSTFLTDC is undominated only if it chatters less than that; {undominated} of its {own_total} swept configurations (Table 1 gains) are undominated.", p.metrics.chattering_max_rel, p.setup, p.metrics.rms_error_rad);
                 }
                 None => {
                     let _ = writeln!(s, ".");
@@ -633,6 +648,14 @@ pub fn srex_table(rep: &SrexReproduction, recommended: &ControllerSetup, elapsed
     let unstable = rep.rows.iter().filter(|r| !r.stable).count();
     let _ = writeln!(s, "\nUnstable main-table runs: {unstable} of {}. {} sweep points. {elapsed_s:.1} s ({} threads).", rep.rows.len(), rep.sweep.len(), opts.threads);
     s
+}
+
+/// `ρ` per joint as text: one value if all joints share it (`3.2`), else the list.
+fn rho_text(rho: &[f64]) -> String {
+    match rho.split_first() {
+        Some((first, rest)) if rest.iter().all(|x| x == first) => format!("{first}"),
+        _ => format!("{rho:?}"),
+    }
 }
 
 /// Family name of the recommended MSTFLTDC point added to the sweep.
