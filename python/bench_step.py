@@ -38,13 +38,28 @@ sys.path = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).re
 import mstfl  # noqa: E402
 
 
-def batch(f, n: int) -> tuple[float, float]:
-    """Wall and process CPU time of `n` calls of `f` (one batch, both clocks)."""
-    it = itertools.repeat(None, n)
-    w0, c0 = time.perf_counter(), time.process_time()
-    for _ in it:
-        f()
-    return time.perf_counter() - w0, time.process_time() - c0
+def compile_loop(stmt: str, names: list[str]):
+    """A loop of ``n`` executions of the statement ``stmt`` as a user's control loop runs it
+    (``for _ in it: ctl.step_packed(x, dt, out)``), its names bound as local variables, timed on
+    both clocks: ``loop(n, *values) -> (wall s, process CPU s)``. No Python function frame per
+    call (a ``lambda: ctl.step(...)`` adds one, a cost of Python's and not of the call)."""
+    src = (
+        f"def _loop(_n, {', '.join(names)}):\n"
+        "    _it = _repeat(None, _n)\n"
+        "    _w0, _c0 = _perf(), _cpu()\n"
+        "    for _ in _it:\n"
+        f"        {stmt}\n"
+        "    return _perf() - _w0, _cpu() - _c0\n"
+    )
+    g = {"_repeat": itertools.repeat, "_perf": time.perf_counter, "_cpu": time.process_time}
+    exec(compile(src, f"<loop: {stmt}>", "exec"), g)  # noqa: S102 - our own statement text
+    return g["_loop"]
+
+
+def batch(stmt: str, ns: dict, n: int) -> tuple[float, float]:
+    """Wall and process CPU time of `n` executions of `stmt` with the names of `ns` (one batch)."""
+    names = sorted(ns)
+    return compile_loop(stmt, names)(n, *(ns[k] for k in names))
 
 
 def main() -> None:
@@ -79,15 +94,36 @@ def main() -> None:
     # Every variant is timed once per round, the rounds interleaved, so that all of them see
     # the same machine load; the result is the median over the rounds.
     n, r = args.number, args.repeats
+    # Each case is a statement, run in a compiled loop as a user's loop runs it (see
+    # `compile_loop`); the trivial call through a lambda shows what a Python frame per call
+    # would add (printed for reference, not used by the target).
     cases = {
-        "trivial pyo3 call (Mstfltdc._noop)": free._noop,
-        "mstfl Mstfltdc.step (model-free, out=)": lambda: free.step(q, qd, q_d, qd_d, qdd_d, dt, out=out),
-        "mstfl Mstfltdc.step_packed (model-free, out)": lambda: free.step_packed(packed, dt, out),
-        "mstfl Mstfltdc.step (model-free)": lambda: free.step(q, qd, q_d, qd_d, qdd_d, dt),
-        "mstfl Mstfltdc.step (model-free, lists)": lambda: free.step(*lists, dt),
-        "mstfl Mstfltdc.step_terms (model-free)": lambda: free.step_terms(q, qd, q_d, qd_d, qdd_d, dt),
-        "mstfl Mstfltdc.step (RNEA nominal)": lambda: rnea_ctl.step(q, qd, q_d, qd_d, qdd_d, dt),
-        "mstfl.rnea": lambda: mstfl.rnea(model, q, qd, qdd),
+        "trivial pyo3 call (Mstfltdc._noop)": "free._noop()",
+        "trivial pyo3 call through a lambda": "noop_lambda()",
+        "mstfl Mstfltdc.step (model-free, out=)": "free.step(q, qd, q_d, qd_d, qdd_d, dt, out=out)",
+        "mstfl Mstfltdc.step_packed (model-free, out)": "free.step_packed(packed, dt, out)",
+        "mstfl Mstfltdc.step (model-free)": "free.step(q, qd, q_d, qd_d, qdd_d, dt)",
+        "mstfl Mstfltdc.step (model-free, lists)": "free.step(*lists, dt)",
+        "mstfl Mstfltdc.step_terms (model-free)": "free.step_terms(q, qd, q_d, qd_d, qdd_d, dt)",
+        "mstfl Mstfltdc.step (RNEA nominal)": "rnea_ctl.step(q, qd, q_d, qd_d, qdd_d, dt)",
+        "mstfl.rnea": "mstfl.rnea(model, q, qd, qdd)",
+    }
+    ns = {
+        "free": free,
+        "noop_lambda": lambda: free._noop(),
+        "rnea_ctl": rnea_ctl,
+        "mstfl": mstfl,
+        "model": model,
+        "q": q,
+        "qd": qd,
+        "q_d": q_d,
+        "qd_d": qd_d,
+        "qdd_d": qdd_d,
+        "qdd": qdd,
+        "dt": dt,
+        "out": out,
+        "packed": packed,
+        "lists": lists,
     }
     try:
         import pinocchio as pin
@@ -97,21 +133,22 @@ def main() -> None:
         pmodel = pin.buildModelFromXML(model.to_urdf_string("srex"))
         pmodel.armature[:] = model.armature
         pdata = pmodel.createData()
-        cases["pin.rnea"] = lambda: pin.rnea(pmodel, pdata, q, qd, qdd)
+        cases["pin.rnea"] = "pin.rnea(pmodel, pdata, q, qd, qdd)"
+        ns.update(pin=pin, pmodel=pmodel, pdata=pdata)
     rust = "Rust Mstfltdc step (model-free, Rust loop)"
-    cases[rust] = lambda: in_rust._bench_step_ns(q, qd, q_d, qd_d, qdd_d, dt, 1)
+    cases[rust] = ""
     # Wall time (what a control loop sees) and the process's CPU time (what the calls cost when
     # other processes share the cores: time spent descheduled is not counted).
     samples: dict[str, list[float]] = {k: [] for k in cases}
     cpu: dict[str, list[float]] = {k: [] for k in cases}
     for _ in range(r):
-        for k, f in cases.items():
+        for k, stmt in cases.items():
             if k == rust:
                 w0, c0 = time.perf_counter(), time.process_time()
                 in_rust._bench_step_ns(q, qd, q_d, qd_d, qdd_d, dt, n)
                 w, c = time.perf_counter() - w0, time.process_time() - c0
             else:
-                w, c = batch(f, n)
+                w, c = batch(stmt, ns, n)
             samples[k].append(w / n * 1e6)
             cpu[k].append(c / n * 1e6)
     results = {k: statistics.median(v) for k, v in samples.items()}
@@ -184,16 +221,17 @@ def dynamics_beside_pin(pin, n: int, r: int) -> None:
         tau = mstfl.rnea(m, q, qd, qdd)
         np.testing.assert_allclose(tau, pin.rnea(pm, pdata, q, qd, qdd), rtol=1e-9, atol=1e-9)
         pairs = {
-            "rnea": (lambda: mstfl.rnea(m, q, qd, qdd), lambda: pin.rnea(pm, pdata, q, qd, qdd)),
-            "crba": (lambda: mstfl.crba(m, q), lambda: pin.crba(pm, pdata, q)),
-            "aba": (lambda: mstfl.aba(m, q, qd, tau), lambda: pin.aba(pm, pdata, q, qd, tau)),
+            "rnea": ("mstfl.rnea(m, q, qd, qdd)", "pin.rnea(pm, pdata, q, qd, qdd)"),
+            "crba": ("mstfl.crba(m, q)", "pin.crba(pm, pdata, q)"),
+            "aba": ("mstfl.aba(m, q, qd, tau)", "pin.aba(pm, pdata, q, qd, tau)"),
         }
+        ns = {"mstfl": mstfl, "pin": pin, "m": m, "pm": pm, "pdata": pdata, "q": q, "qd": qd, "qdd": qdd, "tau": tau}
         row = []
         for name, (fm, fp) in pairs.items():
             tm, tp = [], []
             for _ in range(r):
-                tm.append(batch(fm, n)[0] / n * 1e6)
-                tp.append(batch(fp, n)[0] / n * 1e6)
+                tm.append(batch(fm, ns, n)[0] / n * 1e6)
+                tp.append(batch(fp, ns, n)[0] / n * 1e6)
             a, b = statistics.median(tm), statistics.median(tp)
             row.append(f"{name} {a:.2f} / {b:.2f} us = {a / b:.2f}")
         print(f"  N = {nq:2}: " + ", ".join(row))

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # srex-model vs Pinocchio C++ on the same URDFs and the same seeded states, same run.
 #   PYTHON=path/to/venv/bin/python benches/pinocchio/run.sh
+#   ROUNDS=3 (default): interleaved rounds, ~2 min each.
 # Needs: pip install pin example-robot-data cmeel-eigen cmeel-urdfdom-headers, g++.
 # Compiling timings.cpp takes ~5 min and ~6 GB (cached in $CARGO_TARGET_DIR/pinocchio-bench).
 set -euo pipefail
@@ -43,34 +44,53 @@ PY
 )
 # SREx armature: the model's (joints 1-4 0.12, 5-7 0.03); Pinocchio's armature here is one
 # constant per robot, so the C++ side uses 0.12 (armature does not change the cost).
-{
-  "$OUT/timings" srex "$OUT/srex_a.urdf" tool 0.12
-  "$OUT/timings" panda "$PANDA" panda_hand 0.1 panda_finger_joint1 panda_finger_joint2
-  "$OUT/timings" ur5 "$UR5" tool0 0.1
-  # shellcheck disable=SC2086
-  "$OUT/timings" chain12 "$OUT/chain12.urdf" tool 0.1 $CHAIN12_LOCK
-} > "$OUT/pinocchio.jsonl"
+#
+# Interleaved: ROUNDS rounds (default 3), and in each round every robot is timed on both sides
+# back to back (Pinocchio, then criterion on that robot alone), so that the two numbers of a
+# ratio are taken within seconds of each other; on a shared machine whose speed drifts over
+# minutes the per-round ratio is what is comparable. The table gives the median over the rounds
+# of each side and of the per-round ratio, with the ratio's range.
+ROUNDS=${ROUNDS:-3}
+cargo bench --bench model --no-run -q
+pin_args() {
+  case $1 in
+    srex) echo "srex $OUT/srex_a.urdf tool 0.12" ;;
+    panda) echo "panda $PANDA panda_hand 0.1 panda_finger_joint1 panda_finger_joint2" ;;
+    ur5) echo "ur5 $UR5 tool0 0.1" ;;
+    chain12) echo "chain12 $OUT/chain12.urdf tool 0.1 $CHAIN12_LOCK" ;;
+  esac
+}
+rm -rf "$OUT/rounds"
+for round in $(seq 1 "$ROUNDS"); do
+  for robot in srex panda ur5 chain12; do
+    mkdir -p "$OUT/rounds/$round/$robot"
+    # shellcheck disable=SC2046
+    "$OUT/timings" $(pin_args $robot) > "$OUT/rounds/$round/$robot/pinocchio.jsonl"
+    MSTFL_PANDA_URDF=$PANDA MSTFL_UR5_URDF=$UR5 MSTFL_CHAIN12_URDF=$OUT/chain12.urdf \
+      cargo bench -q --bench model -- --warm-up-time 1 --measurement-time 3 "^$robot/" >> "$OUT/criterion.log" 2>&1
+    for algo in fk fk_jacobian rnea crba aba; do
+      cp "$TARGET/criterion/$robot/$algo/new/estimates.json" "$OUT/rounds/$round/$robot/$algo.json"
+    done
+  done
+done
 
-MSTFL_PANDA_URDF=$PANDA MSTFL_UR5_URDF=$UR5 MSTFL_CHAIN12_URDF=$OUT/chain12.urdf cargo bench --bench model -- --warm-up-time 1 --measurement-time 3 > "$OUT/criterion.log"
-
-"$PYTHON" - "$TARGET" "$OUT/pinocchio.jsonl" <<'PY'
-import json, pathlib, platform, subprocess, sys
-target, pin_file = pathlib.Path(sys.argv[1]), sys.argv[2]
-pin = {(r["robot"], r["algo"]): r["median_ns"] for r in map(json.loads, open(pin_file))}
+"$PYTHON" - "$OUT/rounds" <<'PY'
+import json, pathlib, platform, statistics, sys
+rounds = sorted(p for p in pathlib.Path(sys.argv[1]).iterdir() if p.is_dir())
 goal = {"fk": None, "fk_jacobian": 0.7, "rnea": 0.5, "crba": 0.7, "aba": 0.5}
 cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.processor())
-print(f"machine: {cpu}, {platform.system()} {platform.machine()}")
-print("| robot | algorithm | srex-model (ns, median) | Pinocchio C++ (ns, median) | ratio | target |")
-print("|---|---|---|---|---|---|")
+print(f"machine: {cpu}, {platform.system()} {platform.machine()}; {len(rounds)} interleaved rounds")
+print("| robot | algorithm | srex-model (ns, median of rounds) | Pinocchio C++ (ns, median of rounds) | ratio (median of per-round ratios) | ratio range | target |")
+print("|---|---|---|---|---|---|---|")
 for robot in ("srex", "panda", "ur5", "chain12"):
     for algo, g in goal.items():
-        est = target / "criterion" / robot / algo / "new" / "estimates.json"
-        if not est.exists() or (robot, algo) not in pin:
-            print(f"| {robot} | {algo} | missing | | | |")
-            continue
-        ours = json.load(open(est))["median"]["point_estimate"]
-        theirs = pin[(robot, algo)]
-        r = ours / theirs
-        t = "—" if g is None else (f"≤ {g} {'✓' if r <= g else '✗'}")
-        print(f"| {robot} | {algo} | {ours:.0f} | {theirs:.0f} | {r:.2f} | {t} |")
+        ours, theirs = [], []
+        for r in rounds:
+            pin = {x["algo"]: x["median_ns"] for x in map(json.loads, open(r / robot / "pinocchio.jsonl"))}
+            ours.append(json.load(open(r / robot / f"{algo}.json"))["median"]["point_estimate"])
+            theirs.append(pin[algo])
+        ratios = [a / b for a, b in zip(ours, theirs)]
+        m = statistics.median(ratios)
+        t = "—" if g is None else (f"≤ {g} {'✓' if m <= g else '✗'} ({sum(x <= g for x in ratios)} of {len(ratios)} rounds)")
+        print(f"| {robot} | {algo} | {statistics.median(ours):.0f} | {statistics.median(theirs):.0f} | {m:.2f} | {min(ratios):.2f}–{max(ratios):.2f} | {t} |")
 PY
