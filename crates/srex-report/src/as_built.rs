@@ -810,3 +810,15 @@ pub fn robustness(
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::rho_text;
+
+    #[test]
+    fn rho_text_names_one_value_or_the_list() {
+        assert_eq!(rho_text(&[3.2; 7]), "3.2");
+        assert_eq!(rho_text(&[3.2, 3.2, 4.0]), "[3.2, 3.2, 4.0]");
+        assert_eq!(rho_text(&[]), "[]");
+    }
+}
