@@ -19,7 +19,7 @@
 //!    uncertainty (without this, ĥ winds up during saturation and the loop bangs between
 //!    limits after it). When nothing saturates, the commanded `v` is stored unchanged.
 
-use crate::math::c;
+use crate::math::{c, clamp};
 use crate::supervision::{Monitor, Verdict};
 use crate::{Fault, FaultKind, GainError, Limits, NominalModel, Signal, Supervision};
 use nalgebra::{RealField, SVector};
@@ -312,6 +312,11 @@ pub trait Law<T: RealField + Copy, const N: usize> {
     const NAME: &'static str;
     /// Whether the shell must run time-delay estimation and pass `ĥ`.
     const USES_TDE: bool;
+    /// Whether `command` writes all five breakdown fields (`s`, `reaching`, `equivalent`,
+    /// `switching`, `integral`) at every call. Then [`Controller::step_into`] does not clear
+    /// the caller's `Output` first (a 504-byte store for `f64, N = 7`). Default `false`: the
+    /// shell clears it to [`Output::zeros`], and a law writes only the fields it has.
+    const FILLS_BREAKDOWN: bool = false;
     /// The outer loop at one sample.
     fn command(&mut self, input: &LawInput<'_, T, N>, out: &mut Output<T, N>) -> Command<T, N>;
     /// Clears the law's internal state (integrals).
@@ -335,7 +340,6 @@ pub struct Controller<T: RealField + Copy, const N: usize, L: Law<T, N>, M: Nomi
     v_head: usize,
     h_hat: SVector<T, N>,
     prev_tau: SVector<T, N>,
-    last_valid_q: Option<SVector<T, N>>,
     fault: Option<Fault>,
     safe_tau: SVector<T, N>,
     monitor: Monitor<T, N>,
@@ -344,6 +348,9 @@ pub struct Controller<T: RealField + Copy, const N: usize, L: Law<T, N>, M: Nomi
     /// fast input check `lo ≤ x ≤ hi` alone rejects NaN and ±∞.
     qd_hi: SVector<T, N>,
     qdd_hi: SVector<T, N>,
+    /// `−qd_hi` and `−qdd_hi`, so the input check reads both bounds of each signal.
+    qd_lo: SVector<T, N>,
+    qdd_lo: SVector<T, N>,
 }
 
 impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> Controller<T, N, L, M> {
@@ -358,6 +365,8 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         Ok(Self {
             qd_hi,
             qdd_hi,
+            qd_lo: -qd_hi,
+            qdd_lo: -qdd_hi,
             law,
             nominal,
             config,
@@ -366,7 +375,6 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
             v_head: 0,
             h_hat: SVector::zeros(),
             prev_tau: SVector::zeros(),
-            last_valid_q: None,
             fault: None,
             safe_tau: SVector::zeros(),
             monitor: Monitor::new(),
@@ -408,7 +416,6 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         self.v_head = 0;
         self.h_hat = SVector::zeros();
         self.prev_tau = SVector::zeros();
-        self.last_valid_q = None;
         self.fault = None;
         self.safe_tau = SVector::zeros();
         self.monitor = Monitor::new();
@@ -435,12 +442,18 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
     /// overwritten on `Ok`; on `Err` its content is unspecified (partly this step's terms)
     /// and the torque to apply is the safe torque in the error.
     pub fn step_into(&mut self, meas: &Measurement<T, N>, reference: &Reference<T, N>, dt: T, out: &mut Output<T, N>) -> Result<(), StepError<T, N>> {
-        *out = Output::zeros();
+        if L::FILLS_BREAKDOWN {
+            out.event = None;
+        } else {
+            *out = Output::zeros();
+        }
         self.step_fresh(meas, reference, dt, out)
     }
 
-    /// The step, into an `out` that holds [`Output::zeros`] (the fields a law does not own
-    /// keep those values). Inlined into both entry points so each zeroes `out` once.
+    /// The step, into an `out` whose `event` is `None` and whose breakdown fields hold
+    /// [`Output::zeros`] unless the law fills them all ([`Law::FILLS_BREAKDOWN`]); the shell
+    /// writes `h_hat`, `v`, `tau_unsat` and `tau` itself. Inlined into both entry points so
+    /// each clears `out` at most once.
     #[inline(always)]
     fn step_fresh(&mut self, meas: &Measurement<T, N>, reference: &Reference<T, N>, dt: T, out: &mut Output<T, N>) -> Result<(), StepError<T, N>> {
         if let Some(f) = self.fault {
@@ -456,6 +469,9 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
             Verdict::Reject(f) => {
                 if self.count_event() {
                     return Err(self.latch(f));
+                }
+                if L::FILLS_BREAKDOWN {
+                    *out = Output::zeros();
                 }
                 out.tau = self.prev_tau;
                 out.event = Some(f);
@@ -474,7 +490,12 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         }
         let e = meas.q - reference.q;
         let fe_max = sup.max_following_error_rad;
-        if let Some(j) = (0..N).find(|&i| !(e[i].abs() <= fe_max)) {
+        let mut fe_ok = true;
+        for i in 0..N {
+            fe_ok &= e[i].abs() <= fe_max;
+        }
+        if !fe_ok {
+            let j = (0..N).find(|&i| !(e[i].abs() <= fe_max)).unwrap_or(0);
             return Err(self.latch(Fault { signal: Signal::TrackingError, joint: Some(j as u8), kind: FaultKind::OutOfRange }));
         }
         // The time since the last accepted sample: `dt` itself unless samples were rejected.
@@ -482,7 +503,6 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         // commanded at every rejected sample, so this command's change is over `dt` alone.
         let dt_command = dt;
         let dt = self.monitor.accept(&meas.q, dt);
-        self.last_valid_q = Some(meas.q);
 
         // Time-delay estimation, eq. (17), with the backward-difference acceleration, paired
         // with the command whose torque produced it (`v_{k−1−d}`).
@@ -491,10 +511,10 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         if L::USES_TDE {
             if let Some(prev_qd) = self.prev_qd {
                 // v_{k−1−d} and v_{k−2−d}.
-                let v_d = self.v_ring[(self.v_head + 2) % span % V_RING];
+                let v_d = self.v_ring[ring_add(self.v_head, 2, span) % V_RING];
                 let v_acting = match self.config.tde_velocity {
                     TdeVelocity::Sampled => v_d,
-                    TdeVelocity::PositionDifference => (v_d + self.v_ring[(self.v_head + 1) % span % V_RING]) * c::<T>(0.5),
+                    TdeVelocity::PositionDifference => (v_d + self.v_ring[ring_add(self.v_head, 1, span) % V_RING]) * c::<T>(0.5),
                 };
                 let raw = (meas.qd - prev_qd) * (T::one() / dt) - v_acting;
                 if self.config.tde_cutoff_hz > T::zero() {
@@ -506,6 +526,8 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
                 }
             }
             out.h_hat = self.h_hat;
+        } else if L::FILLS_BREAKDOWN {
+            out.h_hat = SVector::zeros();
         }
         let input = LawInput {
             meas,
@@ -532,7 +554,7 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         };
         let v = if first_non_finite(&v).is_some() { v_cmd.unwrap_or_else(SVector::zeros) } else { v };
         self.prev_qd = Some(meas.qd);
-        self.v_head = (self.v_head + 1) % span;
+        self.v_head = ring_add(self.v_head, 1, span);
         self.v_ring[self.v_head] = v;
         self.prev_tau = tau;
         out.v = v;
@@ -549,18 +571,13 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
 
     fn saturate(&self, tau: &SVector<T, N>, dt: T) -> SVector<T, N> {
         let lim = &self.config.limits;
-        let mut out = *tau;
-        for i in 0..N {
-            let max = lim.tau_max[i];
-            let mut t = out[i].clamp(-max, max);
-            let step = lim.tau_rate_max[i] * dt;
-            if step.is_finite() {
-                let p = self.prev_tau[i];
-                t = t.clamp(p - step, p + step);
-            }
-            out[i] = t;
-        }
-        out
+        // No branch on a disabled rate limit: `tau_rate_max = +∞` makes `step = +∞` and the
+        // window `[p − ∞, p + ∞]`, which leaves `t` as it is (`p` is finite: a torque this
+        // step returned; `dt` is finite and > 0, so `step` is never NaN). Whole-vector
+        // selects: no branch per joint.
+        let limited = tau.zip_map(&lim.tau_max, |t, max| clamp(t, -max, max));
+        let step = lim.tau_rate_max * dt;
+        limited.zip_zip_map(&self.prev_tau, &step, |t, p, step| clamp(t, p - step, p + step))
     }
 
     /// The input checks. The common case (everything valid) is one pass without early exits
@@ -571,14 +588,13 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         let lim = &self.config.limits;
         // Every bound is finite (`q_min`, `q_max`, `dt_max` by validation, the others capped
         // at construction), so `lo ≤ x ≤ hi` is false for NaN and ±∞ too.
-        let (qd_hi, qdd_hi) = (&self.qd_hi, &self.qdd_hi);
         let ok = (dt > T::zero())
             & (dt <= lim.dt_max)
-            & all_in_range(&meas.q, |i| lim.q_min[i], |i| lim.q_max[i])
-            & all_in_range(&meas.qd, |i| -qd_hi[i], |i| qd_hi[i])
-            & all_in_range(&r.q, |i| lim.q_min[i], |i| lim.q_max[i])
-            & all_in_range(&r.qd, |i| -qd_hi[i], |i| qd_hi[i])
-            & all_in_range(&r.qdd, |i| -qdd_hi[i], |i| qdd_hi[i]);
+            & all_in(&meas.q, &lim.q_min, &lim.q_max)
+            & all_in(&meas.qd, &self.qd_lo, &self.qd_hi)
+            & all_in(&r.q, &lim.q_min, &lim.q_max)
+            & all_in(&r.qd, &self.qd_lo, &self.qd_hi)
+            & all_in(&r.qdd, &self.qdd_lo, &self.qdd_hi);
         if ok {
             return Ok(());
         }
@@ -621,12 +637,12 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
     fn latch(&mut self, fault: Fault) -> StepError<T, N> {
         self.fault = Some(fault);
         let mut tau = SVector::zeros();
-        if let (SafeTorque::HoldGravity, Some(q)) = (self.config.safe_torque, self.last_valid_q) {
+        if let (SafeTorque::HoldGravity, Some(&q)) = (self.config.safe_torque, self.monitor.accepted_q()) {
             let g = self.nominal.gravity(&q);
             if first_non_finite(&g).is_none() {
                 let lim = &self.config.limits;
                 for i in 0..N {
-                    tau[i] = g[i].clamp(-lim.tau_max[i], lim.tau_max[i]);
+                    tau[i] = clamp(g[i], -lim.tau_max[i], lim.tau_max[i]);
                 }
             }
         }
@@ -635,17 +651,26 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
     }
 }
 
-/// Whether every `vᵢ` is in `[lo(i), hi(i)]` (false for NaN; for ±∞ when the bounds are
+/// Whether every `vᵢ` is in `[loᵢ, hiᵢ]` (false for NaN; for ±∞ when the bounds are
 /// finite): non-short-circuiting `&` over all joints, so the compiler emits straight-line
-/// (vectorisable) compares, not one branch each.
+/// compares, not one branch each.
 #[inline(always)]
-fn all_in_range<T: RealField + Copy, const N: usize>(v: &SVector<T, N>, lo: impl Fn(usize) -> T, hi: impl Fn(usize) -> T) -> bool {
+fn all_in<T: RealField + Copy, const N: usize>(v: &SVector<T, N>, lo: &SVector<T, N>, hi: &SVector<T, N>) -> bool {
     let mut ok = true;
     for i in 0..N {
-        let x = v[i];
-        ok &= (x >= lo(i)) & (x <= hi(i));
+        ok &= (v[i] >= lo[i]) & (v[i] <= hi[i]);
     }
     ok
+}
+
+/// `(i + k) mod span` for `i < span` and `k ≤ span` (the ring index `v_head` plus 1 or 2, with
+/// `span = d + 2 ≥ 2`): one compare-and-subtract instead of an integer division, which costs
+/// 10–40 cycles and sits on the path from the TDE history to the torque. The callers still
+/// reduce the result `% V_RING` (a constant: a multiply) so an index can never be out of bounds.
+#[inline(always)]
+fn ring_add(i: usize, k: usize, span: usize) -> usize {
+    let j = i + k;
+    if j >= span { j - span } else { j }
 }
 
 /// The first non-finite entry; the all-finite case is one branch-free pass.

@@ -139,6 +139,24 @@ impl<T: RealField + Copy, const N: usize> MstflGains<T, N> {
             n => crate::math::reaching_law_int(s, self.delta[i], self.alpha[i], n),
         }
     }
+
+    /// [`MstflGains::reaching`] on every joint, with `1/Q`: `(Q(sᵢ), 1/Q(sᵢ))`. When every
+    /// `|sᵢ|` is below its `Q = 1` threshold (the tracking case) one branch-free pass over
+    /// the joints decides it and both are `1`, with no per-joint branch and no division
+    /// (`1/1 = 1` exactly, so the result is the same as the per-joint path's).
+    #[inline]
+    pub fn reaching_and_inverse(&self, s: &SVector<T, N>) -> (SVector<T, N>, SVector<T, N>) {
+        let mut flat = true;
+        for i in 0..N {
+            flat &= s[i].abs() < self.s_flat[i];
+        }
+        if flat {
+            let one = SVector::repeat(T::one());
+            return (one, one);
+        }
+        let q = SVector::from_fn(|i, _| self.reaching(i, s[i]));
+        (q, q.map(|q| T::one() / q))
+    }
 }
 
 /// Gains of the conventional super-twisting controller STSMC (Derafa et al. 2012, the
@@ -345,6 +363,23 @@ mod tests {
                 (3.2, 10.0, 2.0, 0.5, 0.5, 15.0)
             );
         }
+    }
+
+    #[test]
+    fn reaching_on_every_joint_is_the_per_joint_law_bit_for_bit() {
+        let g = MstflGains::<f64, 3>::paper();
+        // All on the surface (the one-pass path), one joint off it, all off it, zeros.
+        for s in [[1e-3, -2e-2, 0.0], [1e-3, 0.7, -1e-4], [2.0, -0.9, 1.2], [0.0, -0.0, 0.0]] {
+            let s = SVector::<f64, 3>::from(s);
+            let (q, inv_q) = g.reaching_and_inverse(&s);
+            for i in 0..3 {
+                let want = g.reaching(i, s[i]);
+                assert_eq!(q[i].to_bits(), want.to_bits(), "s = {s:?}, joint {i}");
+                assert_eq!(inv_q[i].to_bits(), (1.0 / want).to_bits(), "s = {s:?}, joint {i}");
+            }
+        }
+        // Off the surface the law is below 1, so the test above exercised both paths.
+        assert!(g.reaching_and_inverse(&SVector::<f64, 3>::from([1e-3, 0.7, -1e-4])).0[1] < 1.0);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 
 use crate::controller::{Command, Config, Controller, Law, LawInput, Output};
 use crate::gains::{MstflGains, PdGains, PidGains, StsmcGains};
-use crate::math::{sig_half, sign};
+use crate::math::{clamp, sig_half, sign};
 use crate::{GainError, NominalModel};
 use nalgebra::{RealField, SVector};
 
@@ -22,9 +22,12 @@ pub fn surface<T: RealField + Copy, const N: usize>(rho: &SVector<T, N>, e: &SVe
 /// wᵢ,k = clamp(wᵢ,k−1 − dt (λ₂ᵢ/Qᵢ) sign(sᵢ,k), ±w_max)       (forward Euler; anti-windup)
 /// ```
 ///
-/// `Q` is given by `q_of(i, sᵢ)`: eq. (15) for MSTFLTDC, `1` for STSMC. The integral is
-/// updated with the current `s_k` before it enters `v_k`.
+/// `Q` and `1/Q` come from `q_of(s)`: eq. (15) for MSTFLTDC
+/// ([`MstflGains::reaching_and_inverse`]), `1` for STSMC. The integral is
+/// updated with the current `s_k` before it enters `v_k`. Writes all five breakdown fields
+/// (`s`, `reaching`, `equivalent`, `switching`, `integral`: [`Law::FILLS_BREAKDOWN`]).
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn super_twisting<T: RealField + Copy, const N: usize>(
     rho: &SVector<T, N>,
     lambda1: &SVector<T, N>,
@@ -32,24 +35,22 @@ fn super_twisting<T: RealField + Copy, const N: usize>(
     w: &mut SVector<T, N>,
     input: &LawInput<'_, T, N>,
     out: &mut Output<T, N>,
-    q_of: impl Fn(usize, T) -> T,
+    q_of: impl Fn(&SVector<T, N>) -> (SVector<T, N>, SVector<T, N>),
 ) -> SVector<T, N> {
     out.s = surface(rho, &input.e, &input.ed);
-    let mut v = SVector::zeros();
-    for i in 0..N {
-        let s = out.s[i];
-        let q = q_of(i, s);
-        // One division per joint (none when Q = 1, the tracking case).
-        let inv_q = if q == T::one() { T::one() } else { T::one() / q };
-        let wmax = input.integral_max[i];
-        w[i] = (w[i] - input.dt * lambda2[i] * inv_q * sign(s)).clamp(-wmax, wmax);
-        out.reaching[i] = q;
-        out.equivalent[i] = input.reference.qdd[i] - rho[i] * input.ed[i];
-        out.switching[i] = -(lambda1[i] * inv_q) * sig_half(s);
-        out.integral[i] = w[i];
-        v[i] = out.equivalent[i] - input.h_hat[i] + out.switching[i] + w[i];
-    }
-    v
+    // `Q` and `1/Q` first (a branch only off the surface, to skip `exp` near and far from
+    // it); the rest as whole-vector operations without a branch (`sign` and the clamp are
+    // selects), which the compiler pairs in SIMD registers. Every product keeps the order
+    // of the per-joint formula above (floating-point products commute exactly).
+    let (q, inv_q) = q_of(&out.s);
+    out.reaching = q;
+    let dt = input.dt;
+    let decrement = lambda2.map(|l| dt * l).component_mul(&inv_q).component_mul(&out.s.map(sign));
+    *w = (*w - decrement).zip_map(input.integral_max, |x, m| clamp(x, -m, m));
+    out.equivalent = input.reference.qdd - rho.component_mul(&input.ed);
+    out.switching = (-lambda1.component_mul(&inv_q)).component_mul(&out.s.map(sig_half));
+    out.integral = *w;
+    out.equivalent - input.h_hat + out.switching + *w
 }
 
 /// MSTFLTDC: modified super-twisting with the reaching law (15), feedback linearisation
@@ -79,9 +80,11 @@ impl<T: RealField + Copy, const N: usize> MstflLaw<T, N> {
 impl<T: RealField + Copy, const N: usize> Law<T, N> for MstflLaw<T, N> {
     const NAME: &'static str = "MSTFLTDC";
     const USES_TDE: bool = true;
+    const FILLS_BREAKDOWN: bool = true;
+    #[inline(always)]
     fn command(&mut self, input: &LawInput<'_, T, N>, out: &mut Output<T, N>) -> Command<T, N> {
         let g = &self.gains;
-        let q_of = |i: usize, s: T| g.reaching(i, s);
+        let q_of = |s: &SVector<T, N>| g.reaching_and_inverse(s);
         Command::Acceleration(super_twisting(g.rho(), g.lambda1(), g.lambda2(), &mut self.w, input, out, q_of))
     }
     fn reset(&mut self) {
@@ -111,9 +114,14 @@ impl<T: RealField + Copy, const N: usize> StsmcLaw<T, N> {
 impl<T: RealField + Copy, const N: usize> Law<T, N> for StsmcLaw<T, N> {
     const NAME: &'static str = "STSMC";
     const USES_TDE: bool = false;
+    const FILLS_BREAKDOWN: bool = true;
+    #[inline(always)]
     fn command(&mut self, input: &LawInput<'_, T, N>, out: &mut Output<T, N>) -> Command<T, N> {
         let g = &self.gains;
-        Command::Acceleration(super_twisting(g.rho(), g.lambda1(), g.lambda2(), &mut self.w, input, out, |_, _| T::one()))
+        Command::Acceleration(super_twisting(g.rho(), g.lambda1(), g.lambda2(), &mut self.w, input, out, |_| {
+            let one = SVector::repeat(T::one());
+            (one, one)
+        }))
     }
     fn reset(&mut self) {
         self.w = SVector::zeros();
@@ -194,7 +202,7 @@ impl<T: RealField + Copy, const N: usize> Law<T, N> for PidLaw<T, N> {
         let g = &self.gains;
         for i in 0..N {
             let m = input.integral_max[i];
-            self.integral[i] = (self.integral[i] + input.dt * input.e[i]).clamp(-m, m);
+            self.integral[i] = clamp(self.integral[i] + input.dt * input.e[i], -m, m);
         }
         out.switching = -(g.kp().component_mul(&input.e) + g.kd().component_mul(&input.ed));
         out.integral = -g.ki().component_mul(&self.integral);

@@ -6,15 +6,26 @@ use nalgebra::RealField;
 ///
 /// Unlike `RealField::signum` (which returns `1` for `+0.0` and `−1` for `−0.0`), this
 /// returns `0` at zero, as eq. (14) requires. A NaN argument returns `0`.
+///
+/// Computed as `[x > 0] − [x < 0]` with two selects, not two branches: in sliding mode
+/// `s` chatters about zero, and a branch on its sign is mispredicted about every other
+/// step (BENCHMARKS.md, "Step cost and tail").
 #[inline]
 pub fn sign<T: RealField + Copy>(x: T) -> T {
-    if x > T::zero() {
-        T::one()
-    } else if x < T::zero() {
-        -T::one()
-    } else {
-        T::zero()
-    }
+    let pos = if x > T::zero() { T::one() } else { T::zero() };
+    let neg = if x < T::zero() { T::one() } else { T::zero() };
+    pos - neg
+}
+
+/// `x` clamped to `[lo, hi]` (`lo ≤ hi`): `max(x, lo)` then `min(·, hi)`, two selects in
+/// the order x86-64's `maxsd`/`minsd` implement (one instruction each), where
+/// `RealField::clamp`'s nested `if` becomes a compare and a blend (5 instructions on
+/// x86-64 without SSE4.1). Equal to `RealField::clamp` for every `x`, NaN included (NaN
+/// stays NaN), whenever `lo ≤ hi`.
+#[inline(always)]
+pub(crate) fn clamp<T: RealField + Copy>(x: T, lo: T, hi: T) -> T {
+    let y = if x < lo { lo } else { x };
+    if y > hi { hi } else { y }
 }
 
 /// `|x|^½ sign(x)`, the super-twisting proportional shape (eq. 10).
@@ -98,6 +109,17 @@ mod tests {
         assert_eq!(sign(2.5f64), 1.0);
         assert_eq!(sign(-1e-300f64), -1.0);
         assert_eq!(sign(0.0f32), 0.0);
+    }
+
+    #[test]
+    fn clamp_equals_realfield_clamp() {
+        let xs = [-3.0f64, -1.0, -0.0, 0.0, 0.5, 1.0, 2.0, f64::INFINITY, f64::NEG_INFINITY];
+        for &(lo, hi) in &[(-1.0f64, 1.0), (0.0, 0.0), (f64::NEG_INFINITY, f64::INFINITY), (-2.0, -1.0)] {
+            for &x in &xs {
+                assert_eq!(clamp(x, lo, hi).to_bits(), RealField::clamp(x, lo, hi).to_bits(), "x = {x}, [{lo}, {hi}]");
+            }
+            assert!(clamp(f64::NAN, lo, hi).is_nan());
+        }
     }
 
     #[test]

@@ -130,15 +130,27 @@ pub(crate) struct Monitor<T: RealField + Copy, const N: usize> {
     pub pending_dt: T,
     /// Events in a row.
     pub events: u16,
-    /// The previous frame received (accepted or not).
-    pub prev_frame: Option<(SVector<T, N>, SVector<T, N>)>,
-    /// Position of the last accepted sample.
-    pub accepted_q: Option<SVector<T, N>>,
+    /// The previous frame received (accepted or not), `(q, q̇)`; meaningful when `has_prev`.
+    /// Kept as plain fields with a flag rather than an `Option` of the pair, so that
+    /// recording a frame is two vector stores, not an `Option` rebuilt and copied.
+    prev_q: SVector<T, N>,
+    prev_qd: SVector<T, N>,
+    has_prev: bool,
+    /// Position of the last accepted sample; meaningful when `has_accepted`.
+    accepted_q: SVector<T, N>,
+    has_accepted: bool,
 }
 
 impl<T: RealField + Copy, const N: usize> Monitor<T, N> {
     pub fn new() -> Self {
-        Self { pending_dt: T::zero(), events: 0, prev_frame: None, accepted_q: None }
+        let z = SVector::zeros();
+        Self { pending_dt: T::zero(), events: 0, prev_q: z, prev_qd: z, has_prev: false, accepted_q: z, has_accepted: false }
+    }
+
+    /// Position of the last accepted sample (the last position that passed every check),
+    /// if any since the last reset.
+    pub fn accepted_q(&self) -> Option<&SVector<T, N>> {
+        if self.has_accepted { Some(&self.accepted_q) } else { None }
     }
 
     /// Judges a sample (`q`, `q̇` finite and in range, `dt > 0` checked before) against
@@ -149,12 +161,10 @@ impl<T: RealField + Copy, const N: usize> Monitor<T, N> {
         let elapsed = self.pending_dt + dt;
         let early = dt < s.dt_window[0] * s.period_s;
         let late = dt > s.dt_window[1] * s.period_s;
-        let stale = match &self.prev_frame {
-            Some((pq, pqd)) => pq == q && pqd == qd && pqd.amax() > s.stale_velocity_rad_s,
-            None => false,
-        };
+        let stale = self.has_prev && self.prev_q == *q && self.prev_qd == *qd && self.prev_qd.amax() > s.stale_velocity_rad_s;
         let mut jump = None;
-        if let Some(qa) = &self.accepted_q {
+        if self.has_accepted {
+            let qa = &self.accepted_q;
             let mut any = false;
             for i in 0..N {
                 any |= (q[i] - qa[i]).abs() > qd_hi[i] * elapsed + s.jump_margin_rad;
@@ -163,7 +173,9 @@ impl<T: RealField + Copy, const N: usize> Monitor<T, N> {
                 jump = (0..N).find(|&i| (q[i] - qa[i]).abs() > qd_hi[i] * elapsed + s.jump_margin_rad);
             }
         }
-        self.prev_frame = Some((*q, *qd));
+        self.prev_q = *q;
+        self.prev_qd = *qd;
+        self.has_prev = true;
         let reject = if early {
             Some(Fault { signal: Signal::Dt, joint: None, kind: FaultKind::Early })
         } else if stale {
@@ -185,7 +197,8 @@ impl<T: RealField + Copy, const N: usize> Monitor<T, N> {
     pub fn accept(&mut self, q: &SVector<T, N>, dt: T) -> T {
         let elapsed = self.pending_dt + dt;
         self.pending_dt = T::zero();
-        self.accepted_q = Some(*q);
+        self.accepted_q = *q;
+        self.has_accepted = true;
         elapsed
     }
 }
