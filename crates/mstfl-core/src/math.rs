@@ -8,8 +8,9 @@ use nalgebra::RealField;
 /// returns `0` at zero, as eq. (14) requires. A NaN argument returns `0`.
 ///
 /// Computed as `[x > 0] − [x < 0]` with two selects, not two branches: in sliding mode
-/// `s` chatters about zero, and a branch on its sign is mispredicted about every other
-/// step (BENCHMARKS.md, "Step cost and tail").
+/// `s` chatters about zero, so a branch on its sign cannot be predicted (with the clamps
+/// also made selects, the constant-inertia step went from 185 to 131 ns on x86-64;
+/// BENCHMARKS.md, "Step cost and tail").
 #[inline]
 pub fn sign<T: RealField + Copy>(x: T) -> T {
     let pos = if x > T::zero() { T::one() } else { T::zero() };
