@@ -581,7 +581,7 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
     }
 
     /// The input checks. The common case (everything valid) is one pass without early exits
-    /// or data-dependent branches ([`all_in_range`]); only when it fails does the per-signal,
+    /// or data-dependent branches ([`all_in`]); only when it fails does the per-signal,
     /// per-joint pass below run to name the first offending signal and joint.
     #[inline]
     fn check_inputs(&self, meas: &Measurement<T, N>, r: &Reference<T, N>, dt: T) -> Result<(), Fault> {
