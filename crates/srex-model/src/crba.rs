@@ -14,68 +14,96 @@ use nalgebra::{RealField, SMatrix, SVector, Vector3};
 /// Column `i`: `Fᵢ = Iᶜᵢ Sᵢ` is carried to every ancestor `j` and `M_{ji} = Sⱼᵀ Fⱼ`; with
 /// `Iᶜ = (m, h, I_o)`, a revolute `S = (z, 0)` gives `F = (I_o z, z × h)`, a prismatic
 /// `S = (0, z)` gives `F = (h × z, m z)`.
+///
+/// One pass, tip to base. At joint `i` the composite inertia `Iᶜᵢ` (carried from the child,
+/// not stored) gives column `i`; then every live column `k ≥ i` moves through joint `i`
+/// together (the force set of Featherstone's Table 6.2, as Pinocchio), so their dependency
+/// chains overlap; into frame 0 only `S₀ᵀ F` is formed, and joint 0's transform is never
+/// needed (`M` does not depend on `q₀`). Same floating-point operations per entry as the
+/// column-by-column form, so the result is bit for bit the same (`tests/bit_identity.rs`).
 pub fn crba<T: RealField + Copy, const N: usize>(model: &Model<T, N>, ws: &mut Workspace<T, N>, q: &SVector<T, N>) -> SMatrix<T, N, N> {
     let mut m = SMatrix::<T, N, N>::zeros();
-    for i in 0..N {
-        let k = &model.kin[i];
-        let (r, p) = local_transform(k, model.kinds()[i], q[i]);
-        ws.r[i] = r;
-        ws.p[i] = p;
-        ws.cm[i] = k.m;
-        ws.ch[i] = k.h;
-        ws.ci[i] = k.io;
+    if N == 0 {
+        return m;
     }
+    let kinds = model.kinds();
     let two = T::one() + T::one();
+    // m / 2 as m · ½: the same value exactly (a power-of-two scaling), without a division.
+    let half = T::one() / two;
+    let s_f = |kind: JointKind, n: &Vector3<T>, f: &Vector3<T>| match kind {
+        JointKind::Revolute => n[2],
+        JointKind::Prismatic => f[2],
+    };
+    // The composite inertia of links i..N−1 about origin i, frame i: on a serial chain it is
+    // carried from child to parent in registers, `Iᶜᵢ₋₁ = Iᵢ₋₁ + ⁱ⁻¹Xᵢ Iᶜᵢ`.
+    let tip = &model.kin[N - 1];
+    let (mut cm, mut ch, mut ci) = (tip.m, tip.h, tip.io);
     for i in (0..N).rev() {
         // F = I^c_i S_i, S = (z, 0): moment = column 2 of I_o, force = z × h.
-        let h = ws.ch[i];
-        let (mut n, mut f): (Vector3<T>, Vector3<T>) = match model.kinds()[i] {
-            JointKind::Revolute => (ws.ci[i].column(2).into_owned(), Vector3::new(-h[1], h[0], T::zero())),
-            JointKind::Prismatic => (Vector3::new(h[1], -h[0], T::zero()), Vector3::new(T::zero(), T::zero(), ws.cm[i])),
+        let (n, f): (Vector3<T>, Vector3<T>) = match kinds[i] {
+            JointKind::Revolute => (ci.column(2).into_owned(), Vector3::new(-ch[1], ch[0], T::zero())),
+            JointKind::Prismatic => (Vector3::new(ch[1], -ch[0], T::zero()), Vector3::new(T::zero(), T::zero(), cm)),
         };
-        let s_f = |kind: JointKind, n: &Vector3<T>, f: &Vector3<T>| match kind {
-            JointKind::Revolute => n[2],
-            JointKind::Prismatic => f[2],
-        };
-        m[(i, i)] = s_f(model.kinds()[i], &n, &f) + model.armature()[i];
-        for j in (1..=i).rev() {
-            let r = &ws.r[j];
-            let f2 = r * f;
-            n = r * n + ws.p[j].cross(&f2);
-            f = f2;
-            let e = s_f(model.kinds()[j - 1], &n, &f);
-            m[(j - 1, i)] = e;
-            m[(i, j - 1)] = e;
+        m[(i, i)] = s_f(kinds[i], &n, &f) + model.armature()[i];
+        if i == 0 {
+            break;
         }
-        if i > 0 {
-            // Composite inertia of i expressed about the parent origin, parent axes.
-            let r = &ws.r[i];
-            let p = ws.p[i];
-            let mass = ws.cm[i];
-            let hr = r * h;
-            // R I Rᵀ, symmetric: six entries of (R I) Rᵀ.
-            let t = r * ws.ci[i];
-            // Parallel-axis shift to the parent origin, with u = h_R + m p / 2:
-            // (2 p·h_R + m p·p) 1 − (h_R pᵀ + p h_Rᵀ + m p pᵀ) = 2 (p·u) 1 − (u pᵀ + p uᵀ).
-            let u = hr + p * (mass / two);
-            let d = two * p.dot(&u);
-            let ci = &mut ws.ci[i - 1];
-            for a in 0..3 {
-                for b in a..3 {
-                    let rir = t[(a, 0)] * r[(b, 0)] + t[(a, 1)] * r[(b, 1)] + t[(a, 2)] * r[(b, 2)];
-                    let mut e = rir - (u[a] * p[b] + p[a] * u[b]);
-                    if a == b {
-                        e += d;
-                    }
-                    ci[(a, b)] += e;
-                    if a != b {
-                        ci[(b, a)] += e;
-                    }
+        ws.fn_[i] = n;
+        ws.ff[i] = f;
+        let (r, p) = local_transform(&model.kin[i], kinds[i], q[i]);
+        if i >= 2 {
+            // Every live column k ≥ i, `Fₖ ← ⁱ⁻¹Xᵢ* Fₖ`, then `M_{i−1,k} = Sᵢ₋₁ᵀ Fₖ`: the
+            // columns are independent, so their chains overlap.
+            for k in i..N {
+                let f2 = r * ws.ff[k];
+                let n2 = r * ws.fn_[k] + p.cross(&f2);
+                ws.fn_[k] = n2;
+                ws.ff[k] = f2;
+                let e = s_f(kinds[i - 1], &n2, &f2);
+                m[(i - 1, k)] = e;
+                m[(k, i - 1)] = e;
+            }
+        } else {
+            // Into frame 0, where only S₀ᵀ F is needed: the z row of `R n + p × R f`
+            // (revolute) or of `R f` (prismatic), each sum in the order of the full product.
+            let row = |a: usize, v: &Vector3<T>| r[(a, 0)] * v[0] + r[(a, 1)] * v[1] + r[(a, 2)] * v[2];
+            for k in 1..N {
+                let (n, f) = (&ws.fn_[k], &ws.ff[k]);
+                let e = match kinds[0] {
+                    JointKind::Revolute => row(2, n) + (p[0] * row(1, f) - p[1] * row(0, f)),
+                    JointKind::Prismatic => row(2, f),
+                };
+                m[(0, k)] = e;
+                m[(k, 0)] = e;
+            }
+        }
+
+        // Composite inertia of i expressed about the parent origin, parent axes.
+        let hr = r * ch;
+        // R I Rᵀ, symmetric: six entries of (R I) Rᵀ.
+        let t = r * ci;
+        // Parallel-axis shift to the parent origin, with u = h_R + m p / 2:
+        // (2 p·h_R + m p·p) 1 − (h_R pᵀ + p h_Rᵀ + m p pᵀ) = 2 (p·u) 1 − (u pᵀ + p uᵀ).
+        let u = hr + p * (cm * half);
+        let d = two * p.dot(&u);
+        let parent = &model.kin[i - 1];
+        let mut next = parent.io;
+        for a in 0..3 {
+            for b in a..3 {
+                let rir = t[(a, 0)] * r[(b, 0)] + t[(a, 1)] * r[(b, 1)] + t[(a, 2)] * r[(b, 2)];
+                let mut e = rir - (u[a] * p[b] + p[a] * u[b]);
+                if a == b {
+                    e += d;
+                }
+                next[(a, b)] += e;
+                if a != b {
+                    next[(b, a)] += e;
                 }
             }
-            ws.cm[i - 1] += mass;
-            ws.ch[i - 1] += hr + p * mass;
         }
+        ci = next;
+        ch = parent.h + (hr + p * cm);
+        cm = parent.m + cm;
     }
     m
 }

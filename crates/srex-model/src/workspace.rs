@@ -18,13 +18,9 @@ pub struct Workspace<T: RealField + Copy, const N: usize> {
     /// Spatial velocity (angular, linear at the origin), internal frames.
     pub(crate) w: [Vector3<T>; N],
     pub(crate) v: [Vector3<T>; N],
-    // Spatial force (moment about the origin, force).
+    // Spatial force (moment about the origin, force): RNEA per link, CRBA per column.
     pub(crate) fn_: [Vector3<T>; N],
     pub(crate) ff: [Vector3<T>; N],
-    // CRBA composite inertia (mass, first moment, inertia about origin).
-    pub(crate) cm: [T; N],
-    pub(crate) ch: [Vector3<T>; N],
-    pub(crate) ci: [Matrix3<T>; N],
     // ABA articulated inertia blocks [[A, B], [Bᵀ, D]], bias terms.
     pub(crate) ia_a: [Matrix3<T>; N],
     pub(crate) ia_b: [Matrix3<T>; N],
@@ -55,9 +51,6 @@ impl<T: RealField + Copy, const N: usize> Workspace<T, N> {
             v: [z3; N],
             fn_: [z3; N],
             ff: [z3; N],
-            cm: [T::zero(); N],
-            ch: [z3; N],
-            ci: [m3; N],
             ia_a: [m3; N],
             ia_b: [m3; N],
             ia_d: [m3; N],
