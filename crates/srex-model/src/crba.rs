@@ -122,3 +122,106 @@ pub fn forward_dynamics_crba<T: RealField + Copy, const N: usize>(
     let b = nonlinear_effects(model, ws, q, qd);
     m.cholesky().map(|c| c.solve(&(tau - b)))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Inertial, JointLimits};
+    use nalgebra::{Isometry3, Matrix3, Rotation3};
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+
+    /// The previous, column-by-column form (one forward pass for every joint transform, the
+    /// composites accumulated in arrays, each column carried alone to the base): the
+    /// reference for "the same operations per entry".
+    fn crba_by_columns<const N: usize>(model: &Model<f64, N>, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+        let mut m = SMatrix::<f64, N, N>::zeros();
+        let mut r = [Matrix3::zeros(); N];
+        let mut p = [Vector3::zeros(); N];
+        let (mut cm, mut ch, mut ci) = ([0.0; N], [Vector3::zeros(); N], [Matrix3::zeros(); N]);
+        for i in 0..N {
+            let k = &model.kin[i];
+            (r[i], p[i]) = local_transform(k, model.kinds()[i], q[i]);
+            (cm[i], ch[i], ci[i]) = (k.m, k.h, k.io);
+        }
+        let s_f = |kind: JointKind, n: &Vector3<f64>, f: &Vector3<f64>| match kind {
+            JointKind::Revolute => n[2],
+            JointKind::Prismatic => f[2],
+        };
+        for i in (0..N).rev() {
+            let h = ch[i];
+            let (mut n, mut f) = match model.kinds()[i] {
+                JointKind::Revolute => (ci[i].column(2).into_owned(), Vector3::new(-h[1], h[0], 0.0)),
+                JointKind::Prismatic => (Vector3::new(h[1], -h[0], 0.0), Vector3::new(0.0, 0.0, cm[i])),
+            };
+            m[(i, i)] = s_f(model.kinds()[i], &n, &f) + model.armature()[i];
+            for j in (1..=i).rev() {
+                let f2 = r[j] * f;
+                n = r[j] * n + p[j].cross(&f2);
+                f = f2;
+                let e = s_f(model.kinds()[j - 1], &n, &f);
+                m[(j - 1, i)] = e;
+                m[(i, j - 1)] = e;
+            }
+            if i > 0 {
+                let (rr, pp, mass) = (r[i], p[i], cm[i]);
+                let hr = rr * h;
+                let t = rr * ci[i];
+                let u = hr + pp * (mass / 2.0);
+                let d = 2.0 * pp.dot(&u);
+                for a in 0..3 {
+                    for b in a..3 {
+                        let rir = t[(a, 0)] * rr[(b, 0)] + t[(a, 1)] * rr[(b, 1)] + t[(a, 2)] * rr[(b, 2)];
+                        let mut e = rir - (u[a] * pp[b] + pp[a] * u[b]);
+                        if a == b {
+                            e += d;
+                        }
+                        ci[i - 1][(a, b)] += e;
+                        if a != b {
+                            ci[i - 1][(b, a)] += e;
+                        }
+                    }
+                }
+                cm[i - 1] += mass;
+                ch[i - 1] += hr + pp * mass;
+            }
+        }
+        m
+    }
+
+    fn chain<const N: usize>(rng: &mut StdRng) -> Model<f64, N> {
+        let kinds = core::array::from_fn(|_| if rng.random_bool(0.3) { JointKind::Prismatic } else { JointKind::Revolute });
+        let placements = core::array::from_fn(|_| Isometry3::new(Vector3::from_fn(|_, _| rng.random_range(-0.3..0.3)), Vector3::from_fn(|_, _| rng.random_range(-3.0..3.0))));
+        let axes = core::array::from_fn(|_| Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0)));
+        let links = core::array::from_fn(|_| {
+            let rot = Rotation3::new(Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0)));
+            let body = Inertial::diagonal(rng.random_range(0.5..3.0), Vector3::from_fn(|_, _| rng.random_range(-0.1..0.1)), 0.05, 0.06, 0.07);
+            Inertial { inertia: rot.matrix() * body.inertia * rot.matrix().transpose(), ..body }
+        });
+        let limits = [JointLimits { q_min: -2.0, q_max: 2.0, qd_max: 5.0, tau_max: 100.0 }; N];
+        match Model::new_with_kinds(kinds, placements, axes, links, SVector::from_element(0.01), limits, Isometry3::identity()) {
+            Ok(m) => m,
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    fn same_bits<const N: usize>(seed: u64) {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let mut ws = Workspace::new();
+        for _ in 0..20 {
+            let model = chain::<N>(&mut rng);
+            let q = SVector::<f64, N>::from_fn(|_, _| rng.random_range(-2.0..2.0));
+            let (a, b) = (crba(&model, &mut ws, &q), crba_by_columns(&model, &q));
+            assert!(a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits()), "N = {N}:\n{a}\n{b}");
+        }
+    }
+
+    #[test]
+    fn force_set_pass_is_the_column_by_column_form_bit_for_bit() {
+        same_bits::<1>(1);
+        same_bits::<2>(2);
+        same_bits::<3>(3);
+        same_bits::<7>(7);
+        same_bits::<12>(12);
+        same_bits::<16>(16);
+    }
+}
