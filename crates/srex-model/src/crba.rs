@@ -20,7 +20,8 @@ use nalgebra::{RealField, SMatrix, SVector, Vector3};
 /// together (the force set of Featherstone's Table 6.2, as Pinocchio), so their dependency
 /// chains overlap; into frame 0 only `S₀ᵀ F` is formed, and joint 0's transform is never
 /// needed (`M` does not depend on `q₀`). Same floating-point operations per entry as the
-/// column-by-column form, so the result is bit for bit the same (`tests/bit_identity.rs`).
+/// column-by-column form, so the result is bit for bit the same (`tests/bit_identity.rs` on
+/// SREx; the unit test below against that form on random chains).
 pub fn crba<T: RealField + Copy, const N: usize>(model: &Model<T, N>, ws: &mut Workspace<T, N>, q: &SVector<T, N>) -> SMatrix<T, N, N> {
     let mut m = SMatrix::<T, N, N>::zeros();
     if N == 0 {
@@ -35,7 +36,7 @@ pub fn crba<T: RealField + Copy, const N: usize>(model: &Model<T, N>, ws: &mut W
         JointKind::Prismatic => f[2],
     };
     // The composite inertia of links i..N−1 about origin i, frame i: on a serial chain it is
-    // carried from child to parent in registers, `Iᶜᵢ₋₁ = Iᵢ₋₁ + ⁱ⁻¹Xᵢ Iᶜᵢ`.
+    // carried from child to parent in locals (no workspace arrays), `Iᶜᵢ₋₁ = Iᵢ₋₁ + ⁱ⁻¹Xᵢ Iᶜᵢ`.
     let tip = &model.kin[N - 1];
     let (mut cm, mut ch, mut ci) = (tip.m, tip.h, tip.io);
     for i in (0..N).rev() {
