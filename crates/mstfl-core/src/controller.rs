@@ -338,19 +338,26 @@ pub struct Controller<T: RealField + Copy, const N: usize, L: Law<T, N>, M: Nomi
     /// the start).
     v_ring: [SVector<T, N>; V_RING],
     v_head: usize,
+    /// `d + 2`, the ring's span (`d` = [`Config::actuation_delay_samples`], fixed at
+    /// construction), so the step does not recompute it.
+    span: usize,
     h_hat: SVector<T, N>,
     prev_tau: SVector<T, N>,
     fault: Option<Fault>,
     safe_tau: SVector<T, N>,
     monitor: Monitor<T, N>,
     // --- derived from the configuration at construction ---
-    /// `qd_max` and `qdd_max` with `+∞` replaced by the largest finite value, so that the
-    /// fast input check `lo ≤ x ≤ hi` alone rejects NaN and ±∞.
-    qd_hi: SVector<T, N>,
-    qdd_hi: SVector<T, N>,
-    /// `−qd_hi` and `−qdd_hi`, so the input check reads both bounds of each signal.
-    qd_lo: SVector<T, N>,
-    qdd_lo: SVector<T, N>,
+    /// The bounds of the fast input check `lo ≤ x ≤ hi`, laid out as the signals they bound
+    /// (the same types, so the compiler pairs each signal's entries with its bounds' without
+    /// shuffles): `q ∈ [q_min, q_max]`, `q̇ ∈ [−qd_hi, qd_hi]`, `q̈_d ∈ [−qdd_hi, qdd_hi]`, where
+    /// `qd_hi`, `qdd_hi` are `qd_max`, `qdd_max` with `+∞` replaced by the largest finite value,
+    /// so that the check alone rejects NaN and ±∞.
+    meas_lo: Measurement<T, N>,
+    /// Whether [`Supervision::max_following_error_rad`] is finite (the check is on).
+    follow_check: bool,
+    meas_hi: Measurement<T, N>,
+    ref_lo: Reference<T, N>,
+    ref_hi: Reference<T, N>,
 }
 
 impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> Controller<T, N, L, M> {
@@ -363,16 +370,18 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         };
         let (qd_hi, qdd_hi) = (finite_cap(&config.limits.qd_max), finite_cap(&config.limits.qdd_max));
         Ok(Self {
-            qd_hi,
-            qdd_hi,
-            qd_lo: -qd_hi,
-            qdd_lo: -qdd_hi,
+            meas_lo: Measurement { q: config.limits.q_min, qd: -qd_hi },
+            follow_check: config.supervision.max_following_error_rad.is_finite(),
+            meas_hi: Measurement { q: config.limits.q_max, qd: qd_hi },
+            ref_lo: Reference { q: config.limits.q_min, qd: -qd_hi, qdd: -qdd_hi },
+            ref_hi: Reference { q: config.limits.q_max, qd: qd_hi, qdd: qdd_hi },
             law,
             nominal,
             config,
             prev_qd: None,
             v_ring: [SVector::zeros(); V_RING],
             v_head: 0,
+            span: config.actuation_delay_samples.min(MAX_ACTUATION_DELAY) + 2,
             h_hat: SVector::zeros(),
             prev_tau: SVector::zeros(),
             fault: None,
@@ -465,7 +474,7 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         // Supervision over time (module `supervision`): a rejected sample holds the previous
         // torque; too many events in a row latch.
         let sup = self.config.supervision;
-        let late = match self.monitor.judge(&sup, &meas.q, &meas.qd, dt, &self.qd_hi) {
+        let late = match self.monitor.judge(&sup, &meas.q, &meas.qd, dt, &self.meas_hi.qd) {
             Verdict::Reject(f) => {
                 if self.count_event() {
                     return Err(self.latch(f));
@@ -490,9 +499,13 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         }
         let e = meas.q - reference.q;
         let fe_max = sup.max_following_error_rad;
+        // `e` is finite (both positions passed the range check), so the check can only fail
+        // for a finite limit: with the default `+∞` it is skipped.
         let mut fe_ok = true;
-        for i in 0..N {
-            fe_ok &= e[i].abs() <= fe_max;
+        if self.follow_check {
+            for i in 0..N {
+                fe_ok &= e[i].abs() <= fe_max;
+            }
         }
         if !fe_ok {
             let j = (0..N).find(|&i| !(e[i].abs() <= fe_max)).unwrap_or(0);
@@ -506,35 +519,39 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
 
         // Time-delay estimation, eq. (17), with the backward-difference acceleration, paired
         // with the command whose torque produced it (`v_{k−1−d}`).
-        let d = self.config.actuation_delay_samples % (MAX_ACTUATION_DELAY + 1);
-        let span = d + 2;
-        if L::USES_TDE {
+        let span = self.span;
+        // `ĥ` in a local, stored to the state and the breakdown once each, and handed to the
+        // law from registers rather than re-read from `out`.
+        let h_hat = if L::USES_TDE {
             if let Some(prev_qd) = self.prev_qd {
                 // v_{k−1−d} and v_{k−2−d}.
-                let v_d = self.v_ring[ring_add(self.v_head, 2, span) % V_RING];
+                let v_d = self.v_ring[ring_add(self.v_head, 2, span)];
                 let v_acting = match self.config.tde_velocity {
                     TdeVelocity::Sampled => v_d,
-                    TdeVelocity::PositionDifference => (v_d + self.v_ring[ring_add(self.v_head, 1, span) % V_RING]) * c::<T>(0.5),
+                    TdeVelocity::PositionDifference => (v_d + self.v_ring[ring_add(self.v_head, 1, span)]) * c::<T>(0.5),
                 };
                 let raw = (meas.qd - prev_qd) * (T::one() / dt) - v_acting;
-                if self.config.tde_cutoff_hz > T::zero() {
+                self.h_hat = if self.config.tde_cutoff_hz > T::zero() {
                     let tau_f = T::one() / (c::<T>(2.0) * T::pi() * self.config.tde_cutoff_hz);
                     let a = dt / (dt + tau_f);
-                    self.h_hat += (raw - self.h_hat) * a;
+                    self.h_hat + (raw - self.h_hat) * a
                 } else {
-                    self.h_hat = raw;
-                }
+                    raw
+                };
             }
-            out.h_hat = self.h_hat;
-        } else if L::FILLS_BREAKDOWN {
-            out.h_hat = SVector::zeros();
+            self.h_hat
+        } else {
+            SVector::zeros()
+        };
+        if L::USES_TDE || L::FILLS_BREAKDOWN {
+            out.h_hat = h_hat;
         }
         let input = LawInput {
             meas,
             reference,
             e,
             ed: meas.qd - reference.qd,
-            h_hat: out.h_hat,
+            h_hat,
             dt,
             integral_max: &self.config.limits.integral_max,
         };
@@ -548,11 +565,16 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         }
         let tau = self.saturate(&tau_unsat, dt_command);
         // The acceleration realised by the applied torque (step 6 above).
+        // When nothing saturated, `v` is the command itself (no finiteness check: its fallback
+        // would be the command too); a realised acceleration that is not finite falls back to
+        // the command (or zero, for a torque law).
         let v = match v_cmd {
             Some(v) if tau == tau_unsat => v,
-            _ => self.nominal.acceleration(&meas.q, &meas.qd, &tau),
+            _ => {
+                let realised = self.nominal.acceleration(&meas.q, &meas.qd, &tau);
+                if first_non_finite(&realised).is_some() { v_cmd.unwrap_or_else(SVector::zeros) } else { realised }
+            }
         };
-        let v = if first_non_finite(&v).is_some() { v_cmd.unwrap_or_else(SVector::zeros) } else { v };
         self.prev_qd = Some(meas.qd);
         self.v_head = ring_add(self.v_head, 1, span);
         self.v_ring[self.v_head] = v;
@@ -569,6 +591,7 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         self.monitor.events >= self.config.supervision.max_consecutive_events
     }
 
+    #[inline(always)]
     fn saturate(&self, tau: &SVector<T, N>, dt: T) -> SVector<T, N> {
         let lim = &self.config.limits;
         // No branch on a disabled rate limit: `tau_rate_max = +∞` makes `step = +∞` and the
@@ -583,18 +606,18 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
     /// The input checks. The common case (everything valid) is one pass without early exits
     /// or data-dependent branches ([`all_in`]); only when it fails does the per-signal,
     /// per-joint pass below run to name the first offending signal and joint.
-    #[inline]
+    #[inline(always)]
     fn check_inputs(&self, meas: &Measurement<T, N>, r: &Reference<T, N>, dt: T) -> Result<(), Fault> {
         let lim = &self.config.limits;
         // Every bound is finite (`q_min`, `q_max`, `dt_max` by validation, the others capped
         // at construction), so `lo ≤ x ≤ hi` is false for NaN and ±∞ too.
         let ok = (dt > T::zero())
-            & (dt <= lim.dt_max)
-            & all_in(&meas.q, &lim.q_min, &lim.q_max)
-            & all_in(&meas.qd, &self.qd_lo, &self.qd_hi)
-            & all_in(&r.q, &lim.q_min, &lim.q_max)
-            & all_in(&r.qd, &self.qd_lo, &self.qd_hi)
-            & all_in(&r.qdd, &self.qdd_lo, &self.qdd_hi);
+            && (dt <= lim.dt_max)
+            && all_in(&meas.q, &self.meas_lo.q, &self.meas_hi.q)
+            && all_in(&meas.qd, &self.meas_lo.qd, &self.meas_hi.qd)
+            && all_in(&r.q, &self.ref_lo.q, &self.ref_hi.q)
+            && all_in(&r.qd, &self.ref_lo.qd, &self.ref_hi.qd)
+            && all_in(&r.qdd, &self.ref_lo.qdd, &self.ref_hi.qdd);
         if ok {
             return Ok(());
         }
@@ -664,21 +687,29 @@ fn all_in<T: RealField + Copy, const N: usize>(v: &SVector<T, N>, lo: &SVector<T
 }
 
 /// `(i + k) mod span` for `i < span` and `k ≤ span` (the ring index `v_head` plus 1 or 2, with
-/// `span = d + 2 ≥ 2`): one compare-and-subtract instead of an integer division, which costs
-/// 10–40 cycles and sits on the path from the TDE history to the torque. The callers still
-/// reduce the result `% V_RING` (a constant: a multiply) so an index can never be out of bounds.
+/// `2 ≤ span = d + 2 ≤ V_RING`): one compare-and-subtract instead of an integer division,
+/// which costs 10–40 cycles and sits on the path from the TDE history to the torque. The
+/// result is capped at `V_RING − 1` (a compare and a conditional move; the cap never binds
+/// under the invariants above) so that an index is never out of bounds and the ring accesses
+/// need no bounds-check branch.
 #[inline(always)]
 fn ring_add(i: usize, k: usize, span: usize) -> usize {
     let j = i + k;
-    if j >= span { j - span } else { j }
+    let j = if j >= span { j - span } else { j };
+    j.min(V_RING - 1)
 }
 
 /// The first non-finite entry; the all-finite case is one branch-free pass.
+///
+/// The pass tests `x − x == 0`, true exactly for finite `x` (`∞ − ∞` and `NaN − NaN` are
+/// NaN; the compiler may not fold `x − x` without fast-math), so it compiles to a vector
+/// subtract and compare where `is_finite` (a bit test on the integer representation) moves
+/// each entry to an integer register first.
 #[inline(always)]
 fn first_non_finite<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) -> Option<u8> {
     let mut all = true;
     for i in 0..N {
-        all &= v[i].is_finite();
+        all &= v[i] - v[i] == T::zero();
     }
     if all { None } else { (0..N).find(|&i| !v[i].is_finite()).map(|i| i as u8) }
 }

@@ -146,16 +146,24 @@ impl<T: RealField + Copy, const N: usize> MstflGains<T, N> {
     /// (`1/1 = 1` exactly, so the result is the same as the per-joint path's).
     #[inline]
     pub fn reaching_and_inverse(&self, s: &SVector<T, N>) -> (SVector<T, N>, SVector<T, N>) {
+        let one = SVector::repeat(T::one());
+        self.reaching_off_surface(s).unwrap_or((one, one))
+    }
+
+    /// [`MstflGains::reaching_and_inverse`], or `None` when every `|sᵢ|` is below its `Q = 1`
+    /// threshold, so that `Q = 1/Q = 1` exactly on every joint: a law can then skip its
+    /// products with `1/Q` (`x · 1 = x` exactly, so the result is the same bit for bit).
+    #[inline(always)]
+    pub fn reaching_off_surface(&self, s: &SVector<T, N>) -> Option<(SVector<T, N>, SVector<T, N>)> {
         let mut flat = true;
         for i in 0..N {
             flat &= s[i].abs() < self.s_flat[i];
         }
         if flat {
-            let one = SVector::repeat(T::one());
-            return (one, one);
+            return None;
         }
         let q = SVector::from_fn(|i, _| self.reaching(i, s[i]));
-        (q, q.map(|q| T::one() / q))
+        Some((q, q.map(|q| T::one() / q)))
     }
 }
 
@@ -380,6 +388,17 @@ mod tests {
         }
         // Off the surface the law is below 1, so the test above exercised both paths.
         assert!(g.reaching_and_inverse(&SVector::<f64, 3>::from([1e-3, 0.7, -1e-4])).0[1] < 1.0);
+        // `reaching_off_surface` is `None` exactly when every joint is on the flat part, where
+        // the per-joint law is exactly 1 (the laws then skip their products with 1/Q).
+        assert_eq!(g.reaching_off_surface(&SVector::<f64, 3>::from([1e-3, -2e-2, 0.0])), None);
+        assert_eq!(g.reaching_off_surface(&SVector::<f64, 3>::from([0.0, -0.0, 0.0])), None);
+        assert!(g.reaching_off_surface(&SVector::<f64, 3>::from([1e-3, 0.7, -1e-4])).is_some());
+        for k in 0..400 {
+            let x = (k as f64 - 200.0) * 1e-3;
+            let s = SVector::<f64, 3>::from([x, -x, 0.5 * x]);
+            let flat = (0..3).all(|i| g.reaching(i, s[i]) == 1.0);
+            assert_eq!(g.reaching_off_surface(&s).is_none(), flat, "s = {s:?}");
+        }
     }
 
     #[test]

@@ -22,10 +22,12 @@ pub fn surface<T: RealField + Copy, const N: usize>(rho: &SVector<T, N>, e: &SVe
 /// wᵢ,k = clamp(wᵢ,k−1 − dt (λ₂ᵢ/Qᵢ) sign(sᵢ,k), ±w_max)       (forward Euler; anti-windup)
 /// ```
 ///
-/// `Q` and `1/Q` come from `q_of(s)`: eq. (15) for MSTFLTDC
-/// ([`MstflGains::reaching_and_inverse`]), `1` for STSMC. The integral is
-/// updated with the current `s_k` before it enters `v_k`. Writes all five breakdown fields
-/// (`s`, `reaching`, `equivalent`, `switching`, `integral`: [`Law::FILLS_BREAKDOWN`]).
+/// `Q` and `1/Q` come from the reaching law `reaching_law` (`None`: `Q ≡ 1`, STSMC): eq. (15)
+/// for MSTFLTDC ([`MstflGains::reaching_off_surface`]), `None` when `Q = 1` on every joint
+/// (always for STSMC, and for MSTFLTDC on the surface), in which case the products with `1/Q = 1` are
+/// skipped (`x · 1 = x` exactly: the same bits). The integral is updated with the current
+/// `s_k` before it enters `v_k`. Writes all five breakdown fields (`s`, `reaching`,
+/// `equivalent`, `switching`, `integral`: [`Law::FILLS_BREAKDOWN`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn super_twisting<T: RealField + Copy, const N: usize>(
@@ -35,20 +37,31 @@ fn super_twisting<T: RealField + Copy, const N: usize>(
     w: &mut SVector<T, N>,
     input: &LawInput<'_, T, N>,
     out: &mut Output<T, N>,
-    q_of: impl Fn(&SVector<T, N>) -> (SVector<T, N>, SVector<T, N>),
+    reaching_law: Option<&MstflGains<T, N>>,
 ) -> SVector<T, N> {
-    out.s = surface(rho, &input.e, &input.ed);
+    let s = surface(rho, &input.e, &input.ed);
+    out.s = s;
     // `Q` and `1/Q` first (a branch only off the surface, to skip `exp` near and far from
     // it); the rest as whole-vector operations without a branch (`sign` and the clamp are
     // selects), which the compiler pairs in SIMD registers. Every product keeps the order
     // of the per-joint formula above (floating-point products commute exactly).
-    let (q, inv_q) = q_of(&out.s);
-    out.reaching = q;
     let dt = input.dt;
-    let decrement = lambda2.map(|l| dt * l).component_mul(&inv_q).component_mul(&out.s.map(sign));
+    let dt_lambda2 = lambda2.map(|l| dt * l);
+    // A `match`, not a closure: rustc does not always inline a closure passed down, and the
+    // reaching law must be inlined for the common case to be one branch.
+    let q = match reaching_law {
+        Some(g) => g.reaching_off_surface(&s),
+        None => None,
+    };
+    let (reaching, gain2, gain1) = match q {
+        None => (SVector::repeat(T::one()), dt_lambda2, -lambda1),
+        Some((q, inv_q)) => (q, dt_lambda2.component_mul(&inv_q), -lambda1.component_mul(&inv_q)),
+    };
+    out.reaching = reaching;
+    let decrement = gain2.component_mul(&s.map(sign));
     *w = (*w - decrement).zip_map(input.integral_max, |x, m| clamp(x, -m, m));
     out.equivalent = input.reference.qdd - rho.component_mul(&input.ed);
-    out.switching = (-lambda1.component_mul(&inv_q)).component_mul(&out.s.map(sig_half));
+    out.switching = gain1.component_mul(&s.map(sig_half));
     out.integral = *w;
     out.equivalent - input.h_hat + out.switching + *w
 }
@@ -84,8 +97,7 @@ impl<T: RealField + Copy, const N: usize> Law<T, N> for MstflLaw<T, N> {
     #[inline(always)]
     fn command(&mut self, input: &LawInput<'_, T, N>, out: &mut Output<T, N>) -> Command<T, N> {
         let g = &self.gains;
-        let q_of = |s: &SVector<T, N>| g.reaching_and_inverse(s);
-        Command::Acceleration(super_twisting(g.rho(), g.lambda1(), g.lambda2(), &mut self.w, input, out, q_of))
+        Command::Acceleration(super_twisting(g.rho(), g.lambda1(), g.lambda2(), &mut self.w, input, out, Some(g)))
     }
     fn reset(&mut self) {
         self.w = SVector::zeros();
@@ -118,10 +130,7 @@ impl<T: RealField + Copy, const N: usize> Law<T, N> for StsmcLaw<T, N> {
     #[inline(always)]
     fn command(&mut self, input: &LawInput<'_, T, N>, out: &mut Output<T, N>) -> Command<T, N> {
         let g = &self.gains;
-        Command::Acceleration(super_twisting(g.rho(), g.lambda1(), g.lambda2(), &mut self.w, input, out, |_| {
-            let one = SVector::repeat(T::one());
-            (one, one)
-        }))
+        Command::Acceleration(super_twisting(g.rho(), g.lambda1(), g.lambda2(), &mut self.w, input, out, None))
     }
     fn reset(&mut self) {
         self.w = SVector::zeros();

@@ -164,13 +164,16 @@ impl<T: RealField + Copy, const N: usize> Monitor<T, N> {
         let stale = self.has_prev && self.prev_q == *q && self.prev_qd == *qd && self.prev_qd.amax() > s.stale_velocity_rad_s;
         let mut jump = None;
         if self.has_accepted {
+            // Every term is finite (positions in range, `qd_hi` capped, `elapsed` and the
+            // margin finite or the margin `+∞`), so "no jump" is `|Δq| ≤ reach` on every joint.
             let qa = &self.accepted_q;
-            let mut any = false;
+            let reach = |i: usize| qd_hi[i] * elapsed + s.jump_margin_rad;
+            let mut within = true;
             for i in 0..N {
-                any |= (q[i] - qa[i]).abs() > qd_hi[i] * elapsed + s.jump_margin_rad;
+                within &= (q[i] - qa[i]).abs() <= reach(i);
             }
-            if any {
-                jump = (0..N).find(|&i| (q[i] - qa[i]).abs() > qd_hi[i] * elapsed + s.jump_margin_rad);
+            if !within {
+                jump = (0..N).find(|&i| (q[i] - qa[i]).abs() > reach(i));
             }
         }
         self.prev_q = *q;
