@@ -164,8 +164,9 @@ impl<T: RealField + Copy, const N: usize> Monitor<T, N> {
         let stale = self.has_prev && self.prev_q == *q && self.prev_qd == *qd && self.prev_qd.amax() > s.stale_velocity_rad_s;
         let mut jump = None;
         if self.has_accepted {
-            // Every term is finite (positions in range, `qd_hi` capped, `elapsed` and the
-            // margin finite or the margin `+∞`), so "no jump" is `|Δq| ≤ reach` on every joint.
+            // No term is NaN (positions in range, `qd_hi` capped, `elapsed` finite and > 0, the
+            // margin ≥ 0 or `+∞`), so "no jump", `|Δq| ≤ reach` on every joint, is exactly the
+            // negation of "a jump", `|Δq| > reach` on some joint.
             let qa = &self.accepted_q;
             let reach = |i: usize| qd_hi[i] * elapsed + s.jump_margin_rad;
             let mut within = true;
