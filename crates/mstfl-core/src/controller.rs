@@ -351,7 +351,8 @@ pub struct Controller<T: RealField + Copy, const N: usize, L: Law<T, N>, M: Nomi
     /// (the same types, so the compiler pairs each signal's entries with its bounds' without
     /// shuffles): `q ∈ [q_min, q_max]`, `q̇ ∈ [−qd_hi, qd_hi]`, `q̈_d ∈ [−qdd_hi, qdd_hi]`, where
     /// `qd_hi`, `qdd_hi` are `qd_max`, `qdd_max` with `+∞` replaced by the largest finite value,
-    /// so that the check alone rejects NaN and ±∞.
+    /// so that the check alone rejects NaN and ±∞. This field and `meas_hi`, `ref_lo`,
+    /// `ref_hi` below.
     meas_lo: Measurement<T, N>,
     /// Whether [`Supervision::max_following_error_rad`] is finite (the check is on).
     follow_check: bool,
@@ -603,8 +604,9 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         limited.zip_zip_map(&self.prev_tau, &step, |t, p, step| clamp(t, p - step, p + step))
     }
 
-    /// The input checks. The common case (everything valid) is one pass without early exits
-    /// or data-dependent branches ([`all_in`]); only when it fails does the per-signal,
+    /// The input checks. The common case (everything valid) is one branch-free pass per
+    /// signal ([`all_in`]), the signals joined by `&&`: the only branches leave on a bad
+    /// input, so they are taken only then. Only when a check fails does the per-signal,
     /// per-joint pass below run to name the first offending signal and joint.
     #[inline(always)]
     fn check_inputs(&self, meas: &Measurement<T, N>, r: &Reference<T, N>, dt: T) -> Result<(), Fault> {

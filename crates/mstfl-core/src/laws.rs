@@ -22,10 +22,10 @@ pub fn surface<T: RealField + Copy, const N: usize>(rho: &SVector<T, N>, e: &SVe
 /// wᵢ,k = clamp(wᵢ,k−1 − dt (λ₂ᵢ/Qᵢ) sign(sᵢ,k), ±w_max)       (forward Euler; anti-windup)
 /// ```
 ///
-/// `Q` and `1/Q` come from the reaching law `reaching_law` (`None`: `Q ≡ 1`, STSMC): eq. (15)
-/// for MSTFLTDC ([`MstflGains::reaching_off_surface`]), `None` when `Q = 1` on every joint
-/// (always for STSMC, and for MSTFLTDC on the surface), in which case the products with `1/Q = 1` are
-/// skipped (`x · 1 = x` exactly: the same bits). The integral is updated with the current
+/// `Q` and `1/Q` come from `reaching_law`: the MSTFLTDC gains' eq. (15)
+/// ([`MstflGains::reaching_off_surface`]), or no reaching law (`None`, STSMC: `Q ≡ 1`). When
+/// `Q = 1` on every joint (always for STSMC; for MSTFLTDC near the surface) the products with
+/// `1/Q = 1` are skipped (`x · 1 = x` exactly: the same bits). The integral is updated with the current
 /// `s_k` before it enters `v_k`. Writes all five breakdown fields (`s`, `reaching`,
 /// `equivalent`, `switching`, `integral`: [`Law::FILLS_BREAKDOWN`]).
 #[allow(clippy::too_many_arguments)]
