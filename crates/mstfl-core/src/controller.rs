@@ -331,6 +331,9 @@ pub struct Controller<T: RealField + Copy, const N: usize, L: Law<T, N>, M: Nomi
     nominal: M,
     config: Config<T, N>,
     // --- state (cleared by reset) ---
+    /// `q̇` of the last accepted sample (rad/s): the backward difference of time-delay
+    /// estimation, and the supervision's memory of that frame's velocity (its position is the
+    /// monitor's `accepted_q`) for the stale-frame check.
     prev_qd: Option<SVector<T, N>>,
     /// Realised accelerations `v_{k−1}, …, v_{k−2−d}` (rad/s²), a ring over the first
     /// `d + 2` slots: `v_ring[v_head]` is `v_{k−1}`, `v_ring[(v_head + span − j) % span]`
@@ -347,18 +350,26 @@ pub struct Controller<T: RealField + Copy, const N: usize, L: Law<T, N>, M: Nomi
     safe_tau: SVector<T, N>,
     monitor: Monitor<T, N>,
     // --- derived from the configuration at construction ---
-    /// The bounds of the fast input check `lo ≤ x ≤ hi`, laid out as the signals they bound
-    /// (the same types, so the compiler pairs each signal's entries with its bounds' without
-    /// shuffles): `q ∈ [q_min, q_max]`, `q̇ ∈ [−qd_hi, qd_hi]`, `q̈_d ∈ [−qdd_hi, qdd_hi]`, where
-    /// `qd_hi`, `qdd_hi` are `qd_max`, `qdd_max` with `+∞` replaced by the largest finite value,
-    /// so that the check alone rejects NaN and ±∞. This field and `meas_hi`, `ref_lo`,
-    /// `ref_hi` below.
-    meas_lo: Measurement<T, N>,
+    /// The bounds of the fast input check, derived from [`Config::limits`]: positions
+    /// (measured and desired) in `[q_min, q_max]`; velocities (measured and desired) and the
+    /// desired acceleration by magnitude, `|q̇ᵢ| ≤ qd_hiᵢ` and `|q̈_dᵢ| ≤ qdd_hiᵢ`, where `qd_hi`,
+    /// `qdd_hi` are `qd_max`, `qdd_max` with `+∞` replaced by the largest finite value, so that
+    /// the check alone rejects NaN and ±∞. `|x| ≤ h` is exactly `−h ≤ x ≤ h` for every `x`
+    /// and `h` (NaN included: both false), with one compare instead of two.
+    q_lo: SVector<T, N>,
+    /// See `q_lo`.
+    q_hi: SVector<T, N>,
+    /// See `q_lo`.
+    qd_hi: SVector<T, N>,
+    /// See `q_lo`.
+    qdd_hi: SVector<T, N>,
+    /// `tau_max` with `+∞` replaced by the largest finite value, the saturation's bound: the
+    /// same torque for every finite command (none exceeds it), and a finite torque for every
+    /// command that is not NaN, so that a torque equal to its command is finite (the step's
+    /// fast path tests only that equality).
+    tau_hi: SVector<T, N>,
     /// Whether [`Supervision::max_following_error_rad`] is finite (the check is on).
     follow_check: bool,
-    meas_hi: Measurement<T, N>,
-    ref_lo: Reference<T, N>,
-    ref_hi: Reference<T, N>,
 }
 
 impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> Controller<T, N, L, M> {
@@ -369,13 +380,13 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
             Some(big) => v.map(|x| if x > big { big } else { x }),
             None => *v,
         };
-        let (qd_hi, qdd_hi) = (finite_cap(&config.limits.qd_max), finite_cap(&config.limits.qdd_max));
         Ok(Self {
-            meas_lo: Measurement { q: config.limits.q_min, qd: -qd_hi },
+            q_lo: config.limits.q_min,
+            q_hi: config.limits.q_max,
+            qd_hi: finite_cap(&config.limits.qd_max),
+            qdd_hi: finite_cap(&config.limits.qdd_max),
+            tau_hi: finite_cap(&config.limits.tau_max),
             follow_check: config.supervision.max_following_error_rad.is_finite(),
-            meas_hi: Measurement { q: config.limits.q_max, qd: qd_hi },
-            ref_lo: Reference { q: config.limits.q_min, qd: -qd_hi, qdd: -qdd_hi },
-            ref_hi: Reference { q: config.limits.q_max, qd: qd_hi, qdd: qdd_hi },
             law,
             nominal,
             config,
@@ -475,7 +486,7 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         // Supervision over time (module `supervision`): a rejected sample holds the previous
         // torque; too many events in a row latch.
         let sup = self.config.supervision;
-        let late = match self.monitor.judge(&sup, &meas.q, &meas.qd, dt, &self.meas_hi.qd) {
+        let late = match self.monitor.judge(&sup, &meas.q, &meas.qd, dt, &self.qd_hi, self.prev_qd.as_ref()) {
             Verdict::Reject(f) => {
                 if self.count_event() {
                     return Err(self.latch(f));
@@ -561,17 +572,20 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
             Command::Acceleration(v) => (self.nominal.torque(&meas.q, &meas.qd, &v), Some(v)),
             Command::TorquePlusGravity(tau_fb) => (tau_fb + self.nominal.gravity(&meas.q), None),
         };
-        if let Some(j) = first_non_finite(&tau_unsat) {
-            return Err(self.latch(Fault { signal: Signal::Nominal, joint: Some(j), kind: FaultKind::NonFinite }));
-        }
         let tau = self.saturate(&tau_unsat, dt_command);
         // The acceleration realised by the applied torque (step 6 above).
-        // When nothing saturated, `v` is the command itself (no finiteness check: its fallback
-        // would be the command too); a realised acceleration that is not finite falls back to
-        // the command (or zero, for a torque law).
+        // When nothing saturated, `v` is the command itself, and the command's torque is finite:
+        // the saturated torque is finite for every command but NaN (its bound `tau_hi` is), and
+        // NaN equals nothing; so the finiteness check of the command's torque and of the
+        // realised acceleration (whose fallback would be the command too) are both on the other
+        // path. There a realised acceleration that is not finite falls back to the command (or
+        // zero, for a torque law).
         let v = match v_cmd {
-            Some(v) if tau == tau_unsat => v,
+            Some(v) if all_equal(&tau, &tau_unsat) => v,
             _ => {
+                if let Some(j) = first_non_finite(&tau_unsat) {
+                    return Err(self.latch(Fault { signal: Signal::Nominal, joint: Some(j), kind: FaultKind::NonFinite }));
+                }
                 let realised = self.nominal.acceleration(&meas.q, &meas.qd, &tau);
                 if first_non_finite(&realised).is_some() { v_cmd.unwrap_or_else(SVector::zeros) } else { realised }
             }
@@ -598,28 +612,29 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
         // No branch on a disabled rate limit: `tau_rate_max = +∞` makes `step = +∞` and the
         // window `[p − ∞, p + ∞]`, which leaves `t` as it is (`p` is finite: a torque this
         // step returned; `dt` is finite and > 0, so `step` is never NaN). Whole-vector
-        // selects: no branch per joint.
-        let limited = tau.zip_map(&lim.tau_max, |t, max| clamp(t, -max, max));
+        // selects: no branch per joint. The bound is `tau_hi` (`tau_max` capped finite), so the
+        // result is finite unless `tau` has a NaN, which stays NaN.
+        let limited = tau.zip_map(&self.tau_hi, |t, max| clamp(t, -max, max));
         let step = lim.tau_rate_max * dt;
         limited.zip_zip_map(&self.prev_tau, &step, |t, p, step| clamp(t, p - step, p + step))
     }
 
     /// The input checks. The common case (everything valid) is one branch-free pass per
-    /// signal ([`all_in`]), the signals joined by `&&`: the only branches leave on a bad
+    /// signal ([`all_in`] for positions, [`all_abs_within`] for the symmetric bounds), the signals joined by `&&`: the only branches leave on a bad
     /// input, so they are taken only then. Only when a check fails does the per-signal,
     /// per-joint pass below run to name the first offending signal and joint.
     #[inline(always)]
     fn check_inputs(&self, meas: &Measurement<T, N>, r: &Reference<T, N>, dt: T) -> Result<(), Fault> {
         let lim = &self.config.limits;
         // Every bound is finite (`q_min`, `q_max`, `dt_max` by validation, the others capped
-        // at construction), so `lo ≤ x ≤ hi` is false for NaN and ±∞ too.
+        // at construction), so `lo ≤ x ≤ hi` and `|x| ≤ hi` are false for NaN and ±∞ too.
         let ok = (dt > T::zero())
             && (dt <= lim.dt_max)
-            && all_in(&meas.q, &self.meas_lo.q, &self.meas_hi.q)
-            && all_in(&meas.qd, &self.meas_lo.qd, &self.meas_hi.qd)
-            && all_in(&r.q, &self.ref_lo.q, &self.ref_hi.q)
-            && all_in(&r.qd, &self.ref_lo.qd, &self.ref_hi.qd)
-            && all_in(&r.qdd, &self.ref_lo.qdd, &self.ref_hi.qdd);
+            && all_in(&meas.q, &self.q_lo, &self.q_hi)
+            && all_abs_within(&meas.qd, &self.qd_hi)
+            && all_in(&r.q, &self.q_lo, &self.q_hi)
+            && all_abs_within(&r.qd, &self.qd_hi)
+            && all_abs_within(&r.qdd, &self.qdd_hi);
         if ok {
             return Ok(());
         }
@@ -676,6 +691,28 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
     }
 }
 
+/// Whether every `|vᵢ| ≤ hiᵢ` (false for NaN; for ±∞ when the bounds are finite): exactly
+/// `−hiᵢ ≤ vᵢ ≤ hiᵢ` with one compare per entry; non-short-circuiting, as [`all_in`].
+#[inline(always)]
+fn all_abs_within<T: RealField + Copy, const N: usize>(v: &SVector<T, N>, hi: &SVector<T, N>) -> bool {
+    let mut ok = true;
+    for i in 0..N {
+        ok &= v[i].abs() <= hi[i];
+    }
+    ok
+}
+
+/// `a == b` entry by entry (IEEE equality: `−0 = 0`, NaN equal to nothing), as one
+/// non-short-circuiting pass rather than the iterator's early exits.
+#[inline(always)]
+fn all_equal<T: RealField + Copy, const N: usize>(a: &SVector<T, N>, b: &SVector<T, N>) -> bool {
+    let mut same = true;
+    for i in 0..N {
+        same &= a[i] == b[i];
+    }
+    same
+}
+
 /// Whether every `vᵢ` is in `[loᵢ, hiᵢ]` (false for NaN; for ±∞ when the bounds are
 /// finite): non-short-circuiting `&` over all joints, so the compiler emits straight-line
 /// compares, not one branch each.
@@ -708,6 +745,7 @@ fn ring_add(i: usize, k: usize, span: usize) -> usize {
 /// subtract and compare where `is_finite` (a bit test on the integer representation) moves
 /// each entry to an integer register first.
 #[inline(always)]
+#[allow(clippy::eq_op)] // `x − x` on purpose: the finiteness test above
 fn first_non_finite<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) -> Option<u8> {
     let mut all = true;
     for i in 0..N {

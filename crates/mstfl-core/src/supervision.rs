@@ -130,12 +130,13 @@ pub(crate) struct Monitor<T: RealField + Copy, const N: usize> {
     pub pending_dt: T,
     /// Events in a row.
     pub events: u16,
-    /// The previous frame received (accepted or not), `(q, q̇)`; meaningful when `has_prev`.
-    /// Kept as plain fields with a flag rather than an `Option` of the pair, so that
-    /// recording a frame is two vector stores, not an `Option` rebuilt and copied.
+    /// The previous frame received, `(q, q̇)`, when it was rejected (`last_rejected`). When it
+    /// was accepted it is the accepted frame: `accepted_q` here and the velocity the caller
+    /// keeps for time-delay estimation (passed to [`Monitor::judge`]), so an accepted frame is
+    /// not stored a second time. Plain fields with a flag rather than an `Option` of the pair.
     prev_q: SVector<T, N>,
     prev_qd: SVector<T, N>,
-    has_prev: bool,
+    last_rejected: bool,
     /// Position of the last accepted sample; meaningful when `has_accepted`.
     accepted_q: SVector<T, N>,
     has_accepted: bool,
@@ -144,7 +145,7 @@ pub(crate) struct Monitor<T: RealField + Copy, const N: usize> {
 impl<T: RealField + Copy, const N: usize> Monitor<T, N> {
     pub fn new() -> Self {
         let z = SVector::zeros();
-        Self { pending_dt: T::zero(), events: 0, prev_q: z, prev_qd: z, has_prev: false, accepted_q: z, has_accepted: false }
+        Self { pending_dt: T::zero(), events: 0, prev_q: z, prev_qd: z, last_rejected: false, accepted_q: z, has_accepted: false }
     }
 
     /// Position of the last accepted sample (the last position that passed every check),
@@ -154,14 +155,28 @@ impl<T: RealField + Copy, const N: usize> Monitor<T, N> {
     }
 
     /// Judges a sample (`q`, `q̇` finite and in range, `dt > 0` checked before) against
-    /// the settings; `qd_hi` is the finite velocity bound per joint. Updates the frame memory
-    /// but not the accepted state (the caller does, on acceptance, with [`Monitor::accept`]).
+    /// the settings; `qd_hi` is the finite velocity bound per joint, `accepted_qd` the
+    /// velocity of the last accepted sample (`None` before the first). Records the frame if it
+    /// is rejected; on acceptance the caller records it, with [`Monitor::accept`] (and keeps
+    /// its velocity).
     #[inline(always)]
-    pub fn judge(&mut self, s: &Supervision<T>, q: &SVector<T, N>, qd: &SVector<T, N>, dt: T, qd_hi: &SVector<T, N>) -> Verdict {
+    pub fn judge(&mut self, s: &Supervision<T>, q: &SVector<T, N>, qd: &SVector<T, N>, dt: T, qd_hi: &SVector<T, N>, accepted_qd: Option<&SVector<T, N>>) -> Verdict {
         let elapsed = self.pending_dt + dt;
         let early = dt < s.dt_window[0] * s.period_s;
         let late = dt > s.dt_window[1] * s.period_s;
-        let stale = self.has_prev && self.prev_q == *q && self.prev_qd == *qd && self.prev_qd.amax() > s.stale_velocity_rad_s;
+        // The previous frame received: the last rejected one, else the last accepted one.
+        let prev = if self.last_rejected {
+            Some((&self.prev_q, &self.prev_qd))
+        } else {
+            match (self.has_accepted, accepted_qd) {
+                (true, Some(qd_a)) => Some((&self.accepted_q, qd_a)),
+                _ => None,
+            }
+        };
+        let stale = match prev {
+            Some((pq, pqd)) => pq == q && pqd == qd && pqd.amax() > s.stale_velocity_rad_s,
+            None => false,
+        };
         let mut jump = None;
         if self.has_accepted {
             // No term is NaN (positions in range, `qd_hi` capped, `elapsed` finite and > 0, the
@@ -177,9 +192,6 @@ impl<T: RealField + Copy, const N: usize> Monitor<T, N> {
                 jump = (0..N).find(|&i| (q[i] - qa[i]).abs() > reach(i));
             }
         }
-        self.prev_q = *q;
-        self.prev_qd = *qd;
-        self.has_prev = true;
         let reject = if early {
             Some(Fault { signal: Signal::Dt, joint: None, kind: FaultKind::Early })
         } else if stale {
@@ -190,6 +202,9 @@ impl<T: RealField + Copy, const N: usize> Monitor<T, N> {
         match reject {
             Some(f) => {
                 self.pending_dt = elapsed;
+                self.prev_q = *q;
+                self.prev_qd = *qd;
+                self.last_rejected = true;
                 Verdict::Reject(f)
             }
             None => Verdict::Accept { late },
@@ -203,6 +218,7 @@ impl<T: RealField + Copy, const N: usize> Monitor<T, N> {
         self.pending_dt = T::zero();
         self.accepted_q = *q;
         self.has_accepted = true;
+        self.last_rejected = false;
         elapsed
     }
 }

@@ -142,6 +142,14 @@ fn hold_gravity_safe_torque_and_nominal_nan() {
     let e = c.step(&Measurement { q, qd: V::zeros() }, &Reference::hold(q), 0.001).unwrap_err();
     assert_eq!((e.fault.signal, e.fault.kind), (Signal::Nominal, FaultKind::NonFinite));
     assert!(e.tau.iter().all(|t| *t == 0.0), "NaN gravity falls back to zero");
+    // An infinite torque (no NaN) with neither a torque limit (`tau_max = +∞`, the default)
+    // nor a rate limit is caught too: the saturation's bound is capped finite, so the
+    // command does not pass as unsaturated.
+    let limits = Limits { tau_rate_max: V::repeat(f64::INFINITY), ..Limits::default() };
+    let mut c = Mstfltdc::new(MstflGains::paper(), Gravity(f64::INFINITY), Config { limits, ..Config::default() }).unwrap();
+    let e = c.step(&Measurement { q, qd: V::zeros() }, &Reference::hold(q), 0.001).unwrap_err();
+    assert_eq!((e.fault.signal, e.fault.joint, e.fault.kind), (Signal::Nominal, Some(0), FaultKind::NonFinite));
+    assert!(e.tau.iter().all(|t| *t == 0.0), "a fault with SafeTorque::Zero commands zero, got {:?}", e.tau);
 }
 
 #[test]

@@ -152,6 +152,18 @@ fn a_stale_frame_is_rejected_while_moving_and_accepted_at_rest() {
     let m = meas(4.0 * P);
     let o = c.step(&m, &reference(5.0 * P), P).unwrap();
     assert_eq!(o.event.map(|e| e.kind), Some(FaultKind::Stale));
+    // The frame compared is the previous one *received*: a frame rejected as early and then
+    // received again with a normal `dt` is stale, though it differs from the last accepted one.
+    let mut c = ctl(Config::default());
+    warm(&mut c, 5);
+    let m = meas(5.0 * P);
+    let o = c.step(&m, &reference(5.0 * P), 0.3 * P).unwrap();
+    assert_eq!(o.event.map(|e| e.kind), Some(FaultKind::Early));
+    let o = c.step(&m, &reference(5.0 * P), P).unwrap();
+    assert_eq!(o.event.map(|e| e.kind), Some(FaultKind::Stale), "the repeat of a rejected frame");
+    // And a fresh frame after it is accepted.
+    let o = c.step(&meas(6.0 * P), &reference(6.0 * P), P).unwrap();
+    assert_eq!(o.event, None);
     // At rest: the same frame again and again is legitimate.
     let mut c = ctl(Config::default());
     let rest = Measurement { q: V::repeat(0.1), qd: V::zeros() };
