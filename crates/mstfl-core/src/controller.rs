@@ -620,9 +620,10 @@ impl<T: RealField + Copy, const N: usize, L: Law<T, N>, M: NominalModel<T, N>> C
     }
 
     /// The input checks. The common case (everything valid) is one branch-free pass per
-    /// signal ([`all_in`] for positions, [`all_abs_within`] for the symmetric bounds), the signals joined by `&&`: the only branches leave on a bad
-    /// input, so they are taken only then. Only when a check fails does the per-signal,
-    /// per-joint pass below run to name the first offending signal and joint.
+    /// signal ([`all_in`] for positions, [`all_abs_within`] for the symmetric bounds), the
+    /// signals joined by `&&`: the only branches leave on a bad input, so they are taken only
+    /// then. Only when a check fails does the per-signal, per-joint pass below run to name the
+    /// first offending signal and joint.
     #[inline(always)]
     fn check_inputs(&self, meas: &Measurement<T, N>, r: &Reference<T, N>, dt: T) -> Result<(), Fault> {
         let lim = &self.config.limits;
