@@ -19,6 +19,13 @@
 //! fault or reallocation lands between two timed steps. Pin the process to one core
 //! (`taskset -c 1 …`) so that it does not migrate mid-run.
 //!
+//! Besides the distribution per variant it prints: the same step on inputs copied, untimed,
+//! into a buffer the loop keeps (as a driver fills its sensor buffer: the step without the
+//! recording's cache misses); which samples saturate (one untimed replay) and the p50 / p99.9
+//! of the saturated steps apart from the others (a saturated step also computes the realised
+//! acceleration, for the RNEA nominal an ABA); and noise floors, fixed workloads of the same
+//! median length timed the same way.
+//!
 //! The `powf` part times the reaching law `Q(s) = δ + (1−δ) exp(−α|s|^p)` (p = 15) per decade
 //! of `|s|`: the plain formula (`reaching_law`, `powf`), the integer-power formula
 //! (`reaching_law_int`) and what the controller runs (`MstflGains::reaching`: thresholds on
@@ -112,6 +119,9 @@ struct Run {
     /// min over joints of |s| at each step.
     min_s: Vec<f64>,
     saturated: usize,
+    /// Whether each step saturated (its torque differs from its command), for the runs of
+    /// the controller; empty for the noise floors.
+    sat: Vec<bool>,
 }
 
 /// Steps recorded into a small buffer (16 KiB with `min_s`, resident in L1 and in the TLB)
@@ -129,6 +139,10 @@ enum Entry {
     Step,
     /// `Controller::step_into`, the breakdown written into one caller-owned `Output`.
     StepInto,
+    /// `Controller::step_into` on inputs first copied, untimed, from the recording into one
+    /// `Measurement` and one `Reference` the loop keeps (as a driver fills its sensor buffer
+    /// before the step): the step without the cache misses of streaming a 4.5 MB recording.
+    StepIntoHot,
 }
 
 fn run<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Controller<T, N, L, M>, samples: &[Sample<T>], steps: usize, timer: &Timer, entry: Entry) -> Run {
@@ -138,8 +152,8 @@ fn run<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Controller<T, N,
         let _ = ctl.step(&s.meas, &s.reference, dt);
     }
     ctl.reset();
-    let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::with_capacity(steps), saturated: 0 };
-    let (mut chunk_ns, mut chunk_s) = ([0.0f64; CHUNK], [0.0f64; CHUNK]);
+    let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::with_capacity(steps), saturated: 0, sat: Vec::with_capacity(steps) };
+    let (mut chunk_ns, mut chunk_s, mut chunk_sat) = ([0.0f64; CHUNK], [0.0f64; CHUNK], [false; CHUNK]);
     let mut held = Output::zeros();
     let mut k = 0usize;
     let mut c = 0usize;
@@ -158,6 +172,15 @@ fn run<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Controller<T, N,
                 t1 = ticks();
                 r = black_box(o).map(|o| held = o);
             }
+            Entry::StepIntoHot => {
+                // The copy reads the sample from the recording; the step reads the copy.
+                let mut hot = (s.meas, s.reference);
+                black_box(&mut hot);
+                t0 = ticks();
+                let o = ctl.step_into(black_box(&hot.0), black_box(&hot.1), black_box(dt), black_box(&mut held));
+                t1 = ticks();
+                r = black_box(o);
+            }
             Entry::StepInto => {
                 t0 = ticks();
                 let o = ctl.step_into(black_box(&s.meas), black_box(&s.reference), black_box(dt), black_box(&mut held));
@@ -169,16 +192,19 @@ fn run<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Controller<T, N,
         let o = &held;
         chunk_ns[c] = timer.ns((t1 - t0).saturating_sub(timer.overhead));
         chunk_s[c] = o.s.iter().map(|x| f(*x).abs()).fold(f64::INFINITY, f64::min);
-        out.saturated += usize::from(o.tau != o.tau_unsat);
+        chunk_sat[c] = o.tau != o.tau_unsat;
+        out.saturated += usize::from(chunk_sat[c]);
         c += 1;
         if c == CHUNK {
             out.ns.extend_from_slice(&chunk_ns);
             out.min_s.extend_from_slice(&chunk_s);
+            out.sat.extend_from_slice(&chunk_sat);
             c = 0;
         }
     }
     out.ns.extend_from_slice(&chunk_ns[..c]);
     out.min_s.extend_from_slice(&chunk_s[..c]);
+    out.sat.extend_from_slice(&chunk_sat[..c]);
     out
 }
 
@@ -214,6 +240,38 @@ fn subnormal_census<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Con
     count
 }
 
+/// Replays `samples` once from a reset controller, untimed, and returns the indices of the
+/// samples whose step saturates (torque ≠ command: the torque or torque-rate limit), written
+/// as ranges (`1–16`), with their count.
+fn saturation_census<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Controller<T, N, L, M>, samples: &[Sample<T>]) -> (usize, String) {
+    let dt = T::lit(common::DT);
+    let mut o = Output::zeros();
+    let mut ranges: Vec<(usize, usize)> = Vec::new();
+    for (k, s) in samples.iter().enumerate() {
+        ctl.step_into(&s.meas, &s.reference, dt, &mut o).expect("the replay must not fault");
+        if o.tau != o.tau_unsat {
+            match ranges.last_mut() {
+                Some(r) if r.1 + 1 == k => r.1 = k,
+                _ => ranges.push((k, k)),
+            }
+        }
+    }
+    let count = ranges.iter().map(|r| r.1 - r.0 + 1).sum();
+    let shown: Vec<String> = ranges.iter().take(6).map(|&(a, b)| if a == b { format!("{a}") } else { format!("{a}–{b}") }).collect();
+    let more = if ranges.len() > 6 { format!(", … ({} runs)", ranges.len()) } else { String::new() };
+    (count, format!("{}{more}", shown.join(", ")))
+}
+
+/// p50 and p99.9 of the timed steps that saturated and of the others, ns.
+fn split_by_saturation(r: &Run) -> String {
+    let (mut sat, mut other) = (Vec::new(), Vec::new());
+    for (ns, s) in r.ns.iter().zip(&r.sat) {
+        if *s { sat.push(*ns) } else { other.push(*ns) }
+    }
+    let d = |v: &[f64]| if v.is_empty() { "—".to_string() } else { let d = dist(v); format!("{:.0} / {:.0}", d.p50, d.p999) };
+    format!("{} | {} | {} | {}", sat.len(), d(&sat), other.len(), d(&other))
+}
+
 fn is_subnormal<T: Scalar>(x: T) -> bool {
     let v = nalgebra::try_convert::<T, f64>(x).unwrap_or(0.0).abs();
     let min_normal = if T::NAME == "f32" { f32::MIN_POSITIVE as f64 } else { f64::MIN_POSITIVE };
@@ -238,7 +296,7 @@ fn spin_run(target_ns: f64, steps: usize, timer: &Timer) -> Run {
         })
         .fold(f64::INFINITY, f64::min);
     let n = ((target_ns / per) as usize).max(1);
-    let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::new(), saturated: 0 };
+    let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::new(), saturated: 0, sat: Vec::new() };
     let mut chunk = [0.0f64; CHUNK];
     for k in 0..steps {
         let t0 = ticks();
@@ -291,7 +349,7 @@ fn mem_spin_run(target_ns: f64, samples: &[Sample<f64>], steps: usize, timer: &T
     let base = time_one(&mut touch, 0);
     let per = (time_one(&mut touch, 2000) - base) / 2000.0;
     let n = (((target_ns - base) / per).max(0.0)) as usize;
-    let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::new(), saturated: 0 };
+    let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::new(), saturated: 0, sat: Vec::new() };
     let mut chunk = [0.0f64; CHUNK];
     for k in 0..steps {
         let s = &samples[k % samples.len()];
@@ -442,20 +500,31 @@ fn main() {
     let cfg32 = common::config::<f32>();
     let g64 = MstflGains::<f64, N>::paper();
     let g32 = MstflGains::<f32, N>::paper();
-    let c64 = run(Controller::with_law(MstflLaw::new(g64), common::constant_inertia::<f64>(), cfg64).unwrap(), &s64, steps, &timer, Entry::Step);
+    // The four controllers timed, each built fresh for a run.
+    let const64 = || Controller::with_law(MstflLaw::new(g64), common::constant_inertia::<f64>(), cfg64).unwrap();
+    let const32 = || Controller::with_law(MstflLaw::new(g32), common::constant_inertia::<f32>(), cfg32).unwrap();
+    let rnea64 = || Controller::with_law(MstflLaw::new(g64), common::rnea_nominal::<f64>(), cfg64).unwrap();
+    let rnea32 = || Controller::with_law(MstflLaw::new(g32), common::rnea_nominal::<f32>(), cfg32).unwrap();
+    let c64 = run(const64(), &s64, steps, &timer, Entry::Step);
     row("constant-inertia f64, step", &c64);
-    let c32 = run(Controller::with_law(MstflLaw::new(g32), common::constant_inertia::<f32>(), cfg32).unwrap(), &s32, steps, &timer, Entry::Step);
+    let c32 = run(const32(), &s32, steps, &timer, Entry::Step);
     row("constant-inertia f32, step", &c32);
-    let i64_ = run(Controller::with_law(MstflLaw::new(g64), common::constant_inertia::<f64>(), cfg64).unwrap(), &s64, steps, &timer, Entry::StepInto);
+    let i64_ = run(const64(), &s64, steps, &timer, Entry::StepInto);
     row("constant-inertia f64, step_into", &i64_);
-    let i32_ = run(Controller::with_law(MstflLaw::new(g32), common::constant_inertia::<f32>(), cfg32).unwrap(), &s32, steps, &timer, Entry::StepInto);
+    let i32_ = run(const32(), &s32, steps, &timer, Entry::StepInto);
     row("constant-inertia f32, step_into", &i32_);
-    let r64 = run(Controller::with_law(MstflLaw::new(g64), common::rnea_nominal::<f64>(), cfg64).unwrap(), &s64, steps, &timer, Entry::Step);
+    let r64 = run(rnea64(), &s64, steps, &timer, Entry::Step);
     row("RNEA f64, step", &r64);
-    let r32 = run(Controller::with_law(MstflLaw::new(g32), common::rnea_nominal::<f32>(), cfg32).unwrap(), &s32, steps, &timer, Entry::Step);
+    let r32 = run(rnea32(), &s32, steps, &timer, Entry::Step);
     row("RNEA f32, step", &r32);
-    let ri64 = run(Controller::with_law(MstflLaw::new(g64), common::rnea_nominal::<f64>(), cfg64).unwrap(), &s64, steps, &timer, Entry::StepInto);
+    let ri64 = run(rnea64(), &s64, steps, &timer, Entry::StepInto);
     row("RNEA f64, step_into", &ri64);
+    let h64 = run(const64(), &s64, steps, &timer, Entry::StepIntoHot);
+    row("constant-inertia f64, step_into, inputs in a hot buffer", &h64);
+    let h32 = run(const32(), &s32, steps, &timer, Entry::StepIntoHot);
+    row("constant-inertia f32, step_into, inputs in a hot buffer", &h32);
+    let rh64 = run(rnea64(), &s64, steps, &timer, Entry::StepIntoHot);
+    row("RNEA f64, step_into, inputs in a hot buffer", &rh64);
     let floor1 = spin_run(dist(&c64.ns).p50, steps, &timer);
     row(&format!("noise floor: fixed {:.0} ns workload", dist(&c64.ns).p50), &floor1);
     let floor2 = spin_run(dist(&r64.ns).p50, steps, &timer);
@@ -477,15 +546,25 @@ fn main() {
     println!(
         "samples with a subnormal input or breakdown entry (one untimed replay of the {} samples): constant-inertia f64 {}, f32 {}; RNEA f64 {}",
         s64.len(),
-        subnormal_census(Controller::with_law(MstflLaw::new(g64), common::constant_inertia::<f64>(), cfg64).unwrap(), &s64),
-        subnormal_census(Controller::with_law(MstflLaw::new(g32), common::constant_inertia::<f32>(), cfg32).unwrap(), &s32),
-        subnormal_census(Controller::with_law(MstflLaw::new(g64), common::rnea_nominal::<f64>(), cfg64).unwrap(), &s64),
+        subnormal_census(const64(), &s64),
+        subnormal_census(const32(), &s32),
+        subnormal_census(rnea64(), &s64),
     );
+    let (cn, cr) = saturation_census(const64(), &s64);
+    let (rn, rr) = saturation_census(rnea64(), &s64);
+    println!("samples whose step saturates (one untimed replay of the {} samples from a reset controller): constant-inertia f64 {cn} (samples {cr}); RNEA f64 {rn} (samples {rr})", s64.len());
+    println!();
+    println!("| variant | saturated steps | their p50 / p99.9 ns | other steps | their p50 / p99.9 ns |");
+    println!("|---|---|---|---|---|");
+    for (name, r) in [("constant-inertia f64, step_into", &i64_), ("RNEA f64, step", &r64), ("RNEA f32, step", &r32), ("RNEA f64, step_into", &ri64)] {
+        println!("| {name} | {} |", split_by_saturation(r));
+    }
+    println!();
     println!(
         "step vs step_into, samples whose breakdowns differ in any bit (untimed replay): constant-inertia f64 {}, f32 {}; RNEA f64 {}",
-        step_vs_step_into(Controller::with_law(MstflLaw::new(g64), common::constant_inertia::<f64>(), cfg64).unwrap(), &s64),
-        step_vs_step_into(Controller::with_law(MstflLaw::new(g32), common::constant_inertia::<f32>(), cfg32).unwrap(), &s32),
-        step_vs_step_into(Controller::with_law(MstflLaw::new(g64), common::rnea_nominal::<f64>(), cfg64).unwrap(), &s64),
+        step_vs_step_into(const64(), &s64),
+        step_vs_step_into(const32(), &s32),
+        step_vs_step_into(rnea64(), &s64),
     );
 
     println!();

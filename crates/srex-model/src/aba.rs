@@ -26,8 +26,18 @@ pub fn aba<T: RealField + Copy, const N: usize>(
     qd: &SVector<T, N>,
     tau: &SVector<T, N>,
 ) -> SVector<T, N> {
-    // Pass 1: velocities, bias accelerations, rigid inertias and bias forces.
+    // Pass 1: velocities and bias accelerations (shared with RNEA), then the rest.
     velocity_pass(model, ws, q, qd);
+    aba_after_velocity_pass(model, ws, tau)
+}
+
+/// [`aba`] after its velocity pass: rigid inertias and bias forces, the articulated pass and
+/// the accelerations, from the joint transforms and velocities already in `ws` (`ws.r`,
+/// `ws.p`, `ws.w`, `ws.v`, `ws.cw`, `ws.cl`, as the velocity pass at `(q, q̇)` left them; RNEA
+/// leaves them too, and this does not change them). The same operations in the same order as
+/// [`aba`] from there on, so the result is bit for bit `aba(q, q̇, τ)`.
+#[inline(always)]
+pub(crate) fn aba_after_velocity_pass<T: RealField + Copy, const N: usize>(model: &Model<T, N>, ws: &mut Workspace<T, N>, tau: &SVector<T, N>) -> SVector<T, N> {
     for i in 0..N {
         let k = &model.kin[i];
         let (w, v) = (ws.w[i], ws.v[i]);

@@ -294,3 +294,93 @@ fn nominal_model_is_rnea_aba_gravity() {
     assert!((nom.acceleration(&q, &qd, &t) - v).amax() < 1e-10);
     assert_eq!(nom.gravity(&q), gravity(&m, &mut ws, &q));
 }
+
+/// `RneaNominal::acceleration` skips ABA's velocity pass when its workspace holds the pass of
+/// the same `(q, q̇)` (left by `torque` or a previous `acceleration`): every result must be the
+/// bits of a fresh `aba` in a fresh workspace, whatever sequence of calls came before.
+#[test]
+fn nominal_acceleration_reuses_the_velocity_pass_bit_for_bit() {
+    use mstfl_core::NominalModel;
+    let m = srex(&SrexParams { subject: Some(Subject::B), ..SrexParams::default() });
+    let fresh = |q: &V7, qd: &V7, tau: &V7| aba(&m, &mut Workspace::new(), q, qd, tau);
+    let bits = |x: &V7| x.map(f64::to_bits);
+    let q1 = srex_home();
+    let q2 = q1 + V7::from_fn(|i, _| 0.05 * (i as f64 + 1.0));
+    let (qd1, qd2) = (V7::from_element(0.3), V7::from_fn(|i, _| 0.2 - 0.07 * i as f64));
+    let (v, tau1, tau2) = (V7::from_element(-0.7), V7::from_element(4.0), V7::from_fn(|i, _| 1.5 * i as f64 - 3.0));
+    let mut nom = RneaNominal::new(m.clone());
+    // The controller's order: the torque, then the realised acceleration at the same state.
+    nom.torque(&q1, &qd1, &v);
+    assert_eq!(bits(&nom.acceleration(&q1, &qd1, &tau1)), bits(&fresh(&q1, &qd1, &tau1)));
+    // Again at the same state (the pass is still held), with another torque.
+    assert_eq!(bits(&nom.acceleration(&q1, &qd1, &tau2)), bits(&fresh(&q1, &qd1, &tau2)));
+    // Another position, then another velocity, after a torque at (q1, qd1): recomputed.
+    nom.torque(&q1, &qd1, &v);
+    assert_eq!(bits(&nom.acceleration(&q2, &qd1, &tau1)), bits(&fresh(&q2, &qd1, &tau1)));
+    nom.torque(&q1, &qd1, &v);
+    assert_eq!(bits(&nom.acceleration(&q1, &qd2, &tau1)), bits(&fresh(&q1, &qd2, &tau1)));
+    // The previous call's pass (q1, qd2) is reused by the next one at the same state.
+    assert_eq!(bits(&nom.acceleration(&q1, &qd2, &tau2)), bits(&fresh(&q1, &qd2, &tau2)));
+    // Gravity at another position overwrites the transforms in between.
+    nom.torque(&q1, &qd1, &v);
+    assert_eq!(nom.gravity(&q2), gravity(&m, &mut Workspace::new(), &q2));
+    assert_eq!(bits(&nom.acceleration(&q1, &qd1, &tau1)), bits(&fresh(&q1, &qd1, &tau1)));
+}
+
+/// The nominal of [`RneaNominal`] without its held pass: every call a fresh workspace.
+struct FreshNominal(Model<f64, 7>);
+
+impl mstfl_core::NominalModel<f64, 7> for FreshNominal {
+    fn torque(&mut self, q: &V7, qd: &V7, v: &V7) -> V7 {
+        rnea(&self.0, &mut Workspace::new(), q, qd, v)
+    }
+    fn acceleration(&mut self, q: &V7, qd: &V7, tau: &V7) -> V7 {
+        aba(&self.0, &mut Workspace::new(), q, qd, tau)
+    }
+    fn gravity(&mut self, q: &V7) -> V7 {
+        gravity(&self.0, &mut Workspace::new(), q)
+    }
+}
+
+/// Controllers on `RneaNominal` give the bits of the same controllers on a nominal that
+/// recomputes every pass, in closed loop with the model itself (ABA, semi-implicit Euler at
+/// 1.25 ms) on a sinusoidal reference, whose torques saturate on some steps (the rate limit
+/// from zero at the start, a torque limit) and not on others: MSTFLTDC (torque, then the
+/// realised acceleration at the same state) and PID (gravity, then the realised acceleration).
+#[test]
+fn controllers_on_rnea_nominal_match_a_fresh_nominal_bit_for_bit() {
+    use mstfl_core::{Config, Control, Limits, Measurement, MstflGains, Mstfltdc, Pid, PidGains, Reference};
+    let m = srex(&SrexParams { subject: Some(Subject::B), ..SrexParams::default() });
+    let dt = 0.00125;
+    let mut config = Config::<f64, 7>::default();
+    config.limits = Limits::with_tau_max(V7::from_fn(|i, _| if i < 4 { 40.0 } else { 10.0 }));
+    let home = srex_home();
+    let reference = |k: usize| {
+        let t = k as f64 * dt;
+        let arg = |i: usize| 2.0 * t + 0.4 * i as f64;
+        Reference { q: home + V7::from_fn(|i, _| 0.3 * arg(i).sin()), qd: V7::from_fn(|i, _| 0.6 * arg(i).cos()), qdd: V7::from_fn(|i, _| -1.2 * arg(i).sin()) }
+    };
+    let bits = |x: &V7| x.map(f64::to_bits);
+    // Runs the pair in closed loop; returns how many steps saturated.
+    fn replay<A: Control<f64, 7>, B: Control<f64, 7>>(name: &str, m: &Model<f64, 7>, a: &mut A, b: &mut B, reference: impl Fn(usize) -> Reference<f64, 7>, bits: impl Fn(&V7) -> SVector<u64, 7>) -> usize {
+        let dt = 0.00125;
+        let (mut q, mut qd) = (srex_home(), V7::zeros());
+        let mut saturated = 0;
+        for k in 0..2000 {
+            let (meas, r) = (Measurement { q, qd }, reference(k));
+            let (oa, ob) = (a.step(&meas, &r, dt).unwrap(), b.step(&meas, &r, dt).unwrap());
+            assert_eq!((bits(&oa.tau), bits(&oa.v)), (bits(&ob.tau), bits(&ob.v)), "{name}, step {k}");
+            saturated += usize::from(oa.tau != oa.tau_unsat);
+            qd += aba(m, &mut Workspace::new(), &q, &qd, &oa.tau) * dt;
+            q += qd * dt;
+        }
+        saturated
+    }
+    let mut mst = (Mstfltdc::new(MstflGains::paper(), RneaNominal::new(m.clone()), config).unwrap(), Mstfltdc::new(MstflGains::paper(), FreshNominal(m.clone()), config).unwrap());
+    let sat = replay("MSTFLTDC", &m, &mut mst.0, &mut mst.1, reference, bits);
+    assert!(sat > 10 && sat < 1990, "MSTFLTDC saturated {sat} of 2000 steps");
+    let pid_gains = PidGains::new(V7::repeat(200.0), V7::repeat(20.0), V7::repeat(10.0)).unwrap();
+    let mut pid = (Pid::new(pid_gains, RneaNominal::new(m.clone()), config).unwrap(), Pid::new(pid_gains, FreshNominal(m.clone()), config).unwrap());
+    let sat = replay("PID", &m, &mut pid.0, &mut pid.1, reference, bits);
+    assert!(sat > 10 && sat < 1990, "PID saturated {sat} of 2000 steps");
+}
