@@ -62,8 +62,9 @@ impl<T: RealField + Copy, const N: usize> NominalModel<T, N> for RneaNominal<T, 
         tau
     }
     // Not inlined into the caller's step: it runs only on saturated steps, and inlined (the
-    // whole ABA body) it enlarged the step's stack frame and slowed the unsaturated path
-    // (Cortex-M4F: 1 064 → 1 608 B of stack, +235 instructions on the fastest step).
+    // whole ABA body) it enlarged the step's stack frame. Cortex-M4F, RNEA step (stack per
+    // step; instructions of the fastest step): 1 064 B, 16 995 before the nominal held its
+    // pass; 1 608 B, 17 230 with this inlined; 1 148 B, 17 180 as it is.
     #[inline(never)]
     fn acceleration(&mut self, q: &SVector<T, N>, qd: &SVector<T, N>, tau: &SVector<T, N>) -> SVector<T, N> {
         // `aba` is `velocity_pass` then `aba_after_velocity_pass`; the pass only when the
