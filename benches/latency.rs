@@ -118,7 +118,6 @@ struct Run {
     ns: Vec<f64>,
     /// min over joints of |s| at each step.
     min_s: Vec<f64>,
-    saturated: usize,
     /// Whether each step saturated (its torque differs from its command), for the runs of
     /// the controller; empty for the noise floors.
     sat: Vec<bool>,
@@ -152,7 +151,7 @@ fn run<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Controller<T, N,
         let _ = ctl.step(&s.meas, &s.reference, dt);
     }
     ctl.reset();
-    let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::with_capacity(steps), saturated: 0, sat: Vec::with_capacity(steps) };
+    let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::with_capacity(steps), sat: Vec::with_capacity(steps) };
     let (mut chunk_ns, mut chunk_s, mut chunk_sat) = ([0.0f64; CHUNK], [0.0f64; CHUNK], [false; CHUNK]);
     let mut held = Output::zeros();
     let mut k = 0usize;
@@ -193,7 +192,6 @@ fn run<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Controller<T, N,
         chunk_ns[c] = timer.ns((t1 - t0).saturating_sub(timer.overhead));
         chunk_s[c] = o.s.iter().map(|x| f(*x).abs()).fold(f64::INFINITY, f64::min);
         chunk_sat[c] = o.tau != o.tau_unsat;
-        out.saturated += usize::from(chunk_sat[c]);
         c += 1;
         if c == CHUNK {
             out.ns.extend_from_slice(&chunk_ns);
@@ -242,7 +240,7 @@ fn subnormal_census<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Con
 
 /// Replays `samples` once from a reset controller, untimed, and returns the indices of the
 /// samples whose step saturates (torque ≠ command: the torque or torque-rate limit), written
-/// as ranges (`1–16`), with their count.
+/// as ranges (`0–15`), with their count.
 fn saturation_census<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Controller<T, N, L, M>, samples: &[Sample<T>]) -> (usize, String) {
     let dt = T::lit(common::DT);
     let mut o = Output::zeros();
@@ -296,7 +294,7 @@ fn spin_run(target_ns: f64, steps: usize, timer: &Timer) -> Run {
         })
         .fold(f64::INFINITY, f64::min);
     let n = ((target_ns / per) as usize).max(1);
-    let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::new(), saturated: 0, sat: Vec::new() };
+    let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::new(), sat: Vec::new() };
     let mut chunk = [0.0f64; CHUNK];
     for k in 0..steps {
         let t0 = ticks();
@@ -349,7 +347,7 @@ fn mem_spin_run(target_ns: f64, samples: &[Sample<f64>], steps: usize, timer: &T
     let base = time_one(&mut touch, 0);
     let per = (time_one(&mut touch, 2000) - base) / 2000.0;
     let n = (((target_ns - base) / per).max(0.0)) as usize;
-    let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::new(), saturated: 0, sat: Vec::new() };
+    let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::new(), sat: Vec::new() };
     let mut chunk = [0.0f64; CHUNK];
     for k in 0..steps {
         let s = &samples[k % samples.len()];
@@ -377,7 +375,7 @@ fn row(name: &str, r: &Run) {
         d.max,
         d.mean,
         d.p999 / d.p50,
-        r.saturated
+        r.sat.iter().filter(|&&s| s).count()
     );
 }
 
