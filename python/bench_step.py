@@ -11,7 +11,7 @@ call, judged on the fastest ``out=`` entry point (``step(..., out=)`` or ``step_
 out)``, ``x`` the five inputs packed in one (5, 7) array), ``step``'s own overhead printed
 beside it. Needs ``pin`` (PyPI) for the Pinocchio comparison.
 
-    python python/bench_step.py [--number 20000] [--repeats 15]
+    python python/bench_step.py [--number 20000] [--repeats 15] [--only CASE]
 """
 
 from __future__ import annotations
@@ -66,6 +66,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--number", type=int, default=20000)
     ap.add_argument("--repeats", type=int, default=15)
+    ap.add_argument(
+        "--only",
+        choices=["empty", "noop", "step_packed", "rust"],
+        help="run one case's loop --number times, untimed, and exit: for an instruction count "
+        "(valgrind --tool=callgrind python python/bench_step.py --only CASE --number N, minus the "
+        "same with --number 0, divided by N); empty is the loop without a call",
+    )
     args = ap.parse_args()
 
     model = mstfl.srex()
@@ -137,6 +144,13 @@ def main() -> None:
         ns.update(pin=pin, pmodel=pmodel, pdata=pdata)
     rust = "Rust Mstfltdc step (model-free, Rust loop)"
     cases[rust] = ""
+    if args.only is not None:
+        if args.only == "rust":
+            in_rust._bench_step_ns(q, qd, q_d, qd_d, qdd_d, dt, n)
+        else:
+            stmt = {"empty": "pass", "noop": cases["trivial pyo3 call (Mstfltdc._noop)"], "step_packed": cases["mstfl Mstfltdc.step_packed (model-free, out)"]}[args.only]
+            batch(stmt, ns, n)
+        return
     # Wall time (what a control loop sees) and the process's CPU time (what the calls cost when
     # other processes share the cores: time spent descheduled is not counted).
     samples: dict[str, list[float]] = {k: [] for k in cases}

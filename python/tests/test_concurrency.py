@@ -87,6 +87,7 @@ def test_a_call_overlapping_another_raises_and_leaves_the_state_alone(name):
         calls = {
             "step": lambda: ctl.step(*step_args()),
             "step_terms": lambda: ctl.step_terms(*step_args()),
+            "step_packed": lambda: ctl.step_packed(np.stack(step_args()[:5]), DT, np.zeros(7)),
             "reset": ctl.reset,
             "last_output": lambda: ctl.last_output,
             "fault": lambda: ctl.fault,

@@ -448,6 +448,62 @@ def test_bad_packed_out_is_an_array_error_before_the_step(bad):
     assert ctl.last_output is None
 
 
+def _unaligned_copy(x):
+    """`x` (float64, C order) copied into an array whose data is not 8-byte aligned (numpy
+    allows it: `frombuffer` at an odd offset)."""
+    buf = bytearray(x.nbytes + 1)
+    u = np.frombuffer(buf, dtype=np.float64, offset=1, count=x.size).reshape(x.shape)
+    u[...] = x
+    assert not u.flags.aligned and u.flags.c_contiguous and u.flags.writeable
+    return u
+
+
+@pytest.mark.parametrize("which", range(5))
+def test_step_packed_on_an_unaligned_x_is_the_aligned_result(which):
+    # An aligned x is read in place, an unaligned one copied first: both give the same bits.
+    make = _packed_pair_makers(7)[which]
+    a, b = make(), make()
+    rng = np.random.default_rng(which)
+    out_a, out_b = np.empty(7), np.empty(7)
+    dt = mstfl.PAPER_SAMPLE_PERIOD_S
+    q = 0.1 * rng.standard_normal(7)
+    for k in range(20):
+        q = q + dt * rng.standard_normal(7)
+        x = np.stack([q, rng.standard_normal(7), q + 0.01 * rng.standard_normal(7), rng.standard_normal(7), rng.standard_normal(7)])
+        assert a.step_packed(x, dt, out_a) is out_a
+        assert b.step_packed(_unaligned_copy(x), dt, out_b) is out_b
+        assert out_a.tobytes() == out_b.tobytes(), k
+
+
+@pytest.mark.parametrize("cls", ["Mstfltdc", "Stsmc", "Tdc", "Ctc", "Pid"])
+def test_step_packed_signature_arguments_and_dt(cls):
+    import inspect
+
+    ctl = _packed_pair_makers(7)[["Mstfltdc", "Stsmc", "Tdc", "Ctc", "Pid"].index(cls)]()
+    assert str(inspect.signature(ctl.step_packed)) == "(x, dt, out, /)"
+    assert getattr(mstfl, cls).step_packed.__doc__.startswith("One control step on packed inputs")
+    x, out = np.zeros((5, 7)), np.zeros(7)
+    for args in [(), (x,), (x, 1e-3), (x, 1e-3, out, None)]:
+        with pytest.raises(TypeError, match=rf"^{cls}\.step_packed\(\) takes exactly 3 positional arguments \(x, dt, out\) \({len(args)} given\)$"):
+            ctl.step_packed(*args)
+    with pytest.raises(TypeError, match="keyword"):
+        ctl.step_packed(x, 1e-3, out=out)
+    for bad in ["1e-3", None, [1e-3]]:
+        with pytest.raises(TypeError, match=r"^argument 'dt': must be real number") as ei:
+            ctl.step_packed(x, bad, out)
+        assert isinstance(ei.value.__cause__, TypeError)
+    assert ctl.last_output is None  # nothing above reached the step
+    # dt as anything float() accepts without conversion from text: a numpy float, an int.
+    ref = _packed_pair_makers(7)[["Mstfltdc", "Stsmc", "Tdc", "Ctc", "Pid"].index(cls)]()
+    for dt in (np.float64(1e-3), np.float32(1e-3)):
+        assert ctl.step_packed(x, dt, out) is out
+        np.testing.assert_array_equal(out, ref.step(*x, float(dt)))
+    # A method of one class does not apply to another's instance (CPython's descriptor check).
+    other = mstfl.Tdc if cls != "Tdc" else mstfl.Ctc
+    with pytest.raises(TypeError, match="doesn't apply"):
+        other.step_packed(ctl, x, 1e-3, out)
+
+
 def test_step_packed_is_positional_only_and_out_may_alias_x():
     ctl = mstfl.Tdc(mstfl.PdGains(), mstfl.ConstantInertia(1.0), mstfl.Config.law_only())
     ref = mstfl.Tdc(mstfl.PdGains(), mstfl.ConstantInertia(1.0), mstfl.Config.law_only())

@@ -25,7 +25,12 @@ use crate::{Fault, FaultKind, GainError, Limits, NominalModel, Signal, Supervisi
 use nalgebra::{RealField, SVector};
 
 /// Measured joint state at one sample.
+///
+/// `#[repr(C)]`: the `2N` values `q₁…q_N, q̇₁…q̇_N` in this order, without padding (an
+/// `SVector<T, N>` is `[T; N]`), so a caller may lay out its buffers to match: the Python
+/// bindings read `step_packed`'s `(5, N)` array in place, rows 0–1 as a `Measurement`.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct Measurement<T: RealField + Copy, const N: usize> {
     /// Joint positions `q`, rad.
     pub q: SVector<T, N>,
@@ -34,7 +39,11 @@ pub struct Measurement<T: RealField + Copy, const N: usize> {
 }
 
 /// Desired joint trajectory at one sample.
+///
+/// `#[repr(C)]`: the `3N` values `q_d, q̇_d, q̈_d` in this order, without padding (see
+/// [`Measurement`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct Reference<T: RealField + Copy, const N: usize> {
     /// Desired positions `q_d`, rad.
     pub q: SVector<T, N>,

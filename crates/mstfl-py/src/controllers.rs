@@ -2,7 +2,7 @@
 //! nominal models and the five controllers behind one step interface, for 1 to `MAX_N`
 //! joints (the count is read from the gains; nominal and limits must agree with it).
 
-use crate::convert::{PerJoint, any_n, joint_count, match_n, out_fields, packed_rows, vec_any, vec_out, with_n, write_fields};
+use crate::convert::{PerJoint, any_n, joint_count, match_n, out_fields, packed_inputs, vec_any, vec_out, with_n, write_fields};
 use crate::errors::{controller_fault, gain_error, kind_name, signal_names};
 use crate::exclusive::Exclusive;
 use crate::gains::{AnyMstflGains, AnyPdGains, AnyPidGains, AnyStsmcGains, PyMstflGains, PyPdGains, PyPidGains, PyStsmcGains, params, per_joint_class};
@@ -583,10 +583,11 @@ impl<const N: usize> Ctl<N> {
     /// q_d, qd_d, qdd_d; rad, rad/s, rad/s²), τ (N·m) written into `out` (checked first, as
     /// `step` checks `out=`).
     #[inline(always)]
-    fn step_packed(&mut self, py: Python<'_>, x: &Bound<'_, PyAny>, dt: f64, out: &Bound<'_, PyAny>) -> PyResult<()> {
+    pub(crate) fn step_packed(&mut self, py: Python<'_>, x: &Bound<'_, PyAny>, dt: f64, out: &Bound<'_, PyAny>) -> PyResult<()> {
         let dst = out_fields(out, N)?;
-        let [q, qd, q_d, qd_d, qdd_d] = packed_rows::<5, N>(x, "x")?;
-        let tau = &self.step_on(py, &Measurement { q, qd }, &Reference { q: q_d, qd: qd_d, qdd: qdd_d }, dt)?.tau;
+        let mut scratch = None;
+        let (meas, reference) = packed_inputs::<N>(x, "x", &mut scratch)?;
+        let tau = &self.step_on(py, meas, reference, dt)?.tau;
         write_fields(dst, tau);
         Ok(())
     }
@@ -654,6 +655,19 @@ macro_rules! controller_class {
             law_name: &'static str,
         }
 
+        // `step_packed` is a hand-written METH_FASTCALL method (crate::fastcall), installed at
+        // module init; its docstring is `fastcall::STEP_PACKED_DOC`.
+        impl crate::fastcall::PackedStep for $py_ty {
+            const CLASS_NAME: &'static str = $name;
+            fn controller(&self) -> &Exclusive<AnyCtl> {
+                &self.inner
+            }
+            fn method_def() -> &'static crate::fastcall::MethodDef {
+                static DEF: crate::fastcall::MethodDef = crate::fastcall::MethodDef::step_packed::<$py_ty>();
+                &DEF
+            }
+        }
+
         #[pymethods]
         impl $py_ty {
             #[new]
@@ -701,19 +715,6 @@ macro_rules! controller_class {
                         _ => Ok(vec_out(py, tau).into_any()),
                     }
                 })
-            }
-
-            /// One control step on packed inputs, the fast entry point: `x` a C-contiguous float64
-            /// ndarray of shape (5, n), rows q (rad), qd (rad/s), q_d (rad), qd_d (rad/s), qdd_d
-            /// (rad/s²); `dt` in s; τ (N·m) written into `out` (a writeable C-contiguous float64
-            /// array (n,)) and `out` returned. Positional only, no conversion: anything else raises
-            /// ArrayError naming `x` or `out`. Otherwise exactly `step(*x, dt, out=out)`: the same
-            /// result bit for bit, the same ControllerFault (its `argument` names the row) and latch.
-            #[pyo3(signature = (x, dt, out, /))]
-            fn step_packed<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>, dt: f64, out: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-                let mut inner = self.inner.lock(py, "step_packed")?;
-                match_n!(AnyCtl, &mut *inner, c => c.step_packed(py, x, dt, out))?;
-                Ok(out.clone())
             }
 
             /// One control step: returns the whole per-term breakdown (an Output).

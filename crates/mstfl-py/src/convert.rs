@@ -10,6 +10,7 @@ use crate::errors;
 use nalgebra::{SMatrix, SVector};
 use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2, PyArrayDescr, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods, npyffi};
+use mstfl_core::{Measurement, Reference};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyFloat, PyInt};
@@ -158,17 +159,33 @@ fn as_f64_array<'py>(obj: &Bound<'py, PyAny>, name: &str, expected: &str) -> PyR
 }
 
 /// `numpy.ndarray` and the float64 descriptor numpy shares between all native float64
-/// arrays, looked up once: the step's fast path compares pointers only.
+/// arrays, looked up once: the step's fast path compares pointers only (two relaxed loads
+/// here, the lookup itself out of line).
+#[inline(always)]
 fn array_type_and_f64_descr(py: Python<'_>) -> (*mut pyo3::ffi::PyTypeObject, *mut npyffi::PyArray_Descr) {
-    static TYPE: AtomicPtr<pyo3::ffi::PyTypeObject> = AtomicPtr::new(core::ptr::null_mut());
-    static DESCR: PyOnceLock<Py<PyArrayDescr>> = PyOnceLock::new();
-    let mut tp = TYPE.load(Ordering::Relaxed);
-    if tp.is_null() {
-        // SAFETY: the GIL is held; numpy's type object lives as long as the interpreter.
-        tp = unsafe { npyffi::get_type_object(py, npyffi::NpyTypes::PyArray_Type) };
-        TYPE.store(tp, Ordering::Relaxed);
+    let (tp, descr) = (ARRAY_TYPE.load(Ordering::Relaxed), F64_DESCR.load(Ordering::Relaxed));
+    if tp.is_null() || descr.is_null() {
+        return look_up_array_type_and_f64_descr(py);
     }
-    (tp, DESCR.get_or_init(py, || numpy::dtype::<f64>(py).unbind()).as_ptr().cast())
+    (tp, descr)
+}
+
+static ARRAY_TYPE: AtomicPtr<pyo3::ffi::PyTypeObject> = AtomicPtr::new(core::ptr::null_mut());
+static F64_DESCR: AtomicPtr<npyffi::PyArray_Descr> = AtomicPtr::new(core::ptr::null_mut());
+
+/// The first call of [`array_type_and_f64_descr`]: looks both up and stores them.
+#[cold]
+#[inline(never)]
+fn look_up_array_type_and_f64_descr(py: Python<'_>) -> (*mut pyo3::ffi::PyTypeObject, *mut npyffi::PyArray_Descr) {
+    // Holds the strong reference that keeps the descriptor alive (numpy's builtin descriptors
+    // live as long as the interpreter anyway).
+    static DESCR: PyOnceLock<Py<PyArrayDescr>> = PyOnceLock::new();
+    // SAFETY: the GIL is held; numpy's type object lives as long as the interpreter.
+    let tp = unsafe { npyffi::get_type_object(py, npyffi::NpyTypes::PyArray_Type) };
+    let descr: *mut npyffi::PyArray_Descr = DESCR.get_or_init(py, || numpy::dtype::<f64>(py).unbind()).as_ptr().cast();
+    ARRAY_TYPE.store(tp, Ordering::Relaxed);
+    F64_DESCR.store(descr, Ordering::Relaxed);
+    (tp, descr)
 }
 
 /// The fields of `obj` if it is a 1-D native float64 ndarray of length `len`.
@@ -226,42 +243,71 @@ pub fn vec_any<const D: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<S
     Ok(SVector::from_fn(|i, _| v[[i]]))
 }
 
-/// The packed inputs of `step_packed`: `obj` must be a native float64 ndarray of shape
-/// `(R, D)` with the C-contiguous flag set; row `r` is returned as the `r`-th vector. One type
-/// check, one shape/descriptor/flag check and one copy of `R·D` values; anything else (a list,
-/// another dtype, a non-contiguous view, a wrong shape) is an `ArrayError` naming `name`
-/// (no `numpy.asarray` fallback: the packed entry point is the fast one).
+/// The packed inputs of `step_packed`, read in place: `obj` must be a native float64 ndarray of
+/// shape `(5, N)` with the C-contiguous flag set, rows q, q̇, q_d, q̇_d, q̈_d. One type check and
+/// one shape/descriptor/flag check; anything else (a list, another dtype, a non-contiguous
+/// view, a wrong shape) is an `ArrayError` naming `name` (no `numpy.asarray` fallback: the
+/// packed entry point is the fast one).
+///
+/// Rows 0–1 are a [`Measurement`] and rows 2–4 a [`Reference`] as they lie in memory (both
+/// `#[repr(C)]`, `2N` and `3N` values without padding): an array aligned to 8 bytes (every
+/// array numpy allocates) is not copied at all; the copy of its 35 values was about 45
+/// instructions, a tenth of the call's own cost. An unaligned one (numpy allows it, e.g.
+/// `frombuffer` at an odd offset) is copied into `scratch` (the caller's `None`), out of line.
 #[inline(always)]
-pub fn packed_rows<const R: usize, const D: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[SVector<f64, D>; R]> {
+pub fn packed_inputs<'a, const N: usize>(
+    obj: &'a Bound<'_, PyAny>,
+    name: &str,
+    scratch: &'a mut Option<(Measurement<f64, N>, Reference<f64, N>)>,
+) -> PyResult<(&'a Measurement<f64, N>, &'a Reference<f64, N>)> {
+    const { assert!(core::mem::size_of::<Measurement<f64, N>>() == 2 * N * 8 && core::mem::size_of::<Reference<f64, N>>() == 3 * N * 8) };
     let (array_type, f64_descr) = array_type_and_f64_descr(obj.py());
     // SAFETY: the GIL is held; the type check guards the cast to an array object, whose `nd`,
-    // `dimensions`, `descr` and `flags` are then valid to read; a C-contiguous (R, D) float64
-    // array holds its R·D values in one block from `data` (row r at r·D, possibly unaligned:
-    // copied bytewise). The values are copied before any Python code can run (see `vec_fast`).
+    // `dimensions`, `descr` and `flags` are then valid to read; a C-contiguous (5, N) float64
+    // array holds its 5·N values in one block from `data`. Aligned to 8 bytes, that block is a
+    // `Measurement` followed by a `Reference` (layouts above; every bit pattern is an f64),
+    // borrowed for `'a`, as long as `obj` is: the array object keeps its data alive, and no
+    // Python code runs while the step reads them (see `vec_fast`; nothing in this extension
+    // writes an input array). Unaligned, the bytes are copied.
     unsafe {
         let tp = pyo3::ffi::Py_TYPE(obj.as_ptr());
         if tp == array_type || pyo3::ffi::PyType_IsSubtype(tp, array_type) != 0 {
             let f = npyffi::_PyArray_GET_ITEM_DATA(obj.as_ptr().cast());
             let ok = (*f).nd == 2
-                && *(*f).dimensions == R as npyffi::npy_intp
-                && *(*f).dimensions.add(1) == D as npyffi::npy_intp
+                && *(*f).dimensions == 5
+                && *(*f).dimensions.add(1) == N as npyffi::npy_intp
                 && (*f).descr == f64_descr
                 && (*f).flags & npyffi::NPY_ARRAY_C_CONTIGUOUS != 0;
             if ok {
-                let mut rows = [SVector::<f64, D>::zeros(); R];
-                let src = (*f).data.cast::<u8>();
-                for (r, v) in rows.iter_mut().enumerate() {
-                    let bytes = D * core::mem::size_of::<f64>();
-                    core::ptr::copy_nonoverlapping(src.add(r * bytes), v.as_mut_ptr().cast::<u8>(), bytes);
+                let data = (*f).data.cast::<f64>();
+                if data.is_aligned() {
+                    return Ok((&*data.cast::<Measurement<f64, N>>(), &*data.add(2 * N).cast::<Reference<f64, N>>()));
                 }
-                return Ok(rows);
+                let (m, r) = scratch.insert(packed_copy(data));
+                return Ok((m, r));
             }
         }
     }
-    Err(packed_error(obj, name, &[R, D]))
+    Err(packed_error(obj, name, &[5, N]))
 }
 
-/// The `ArrayError` of [`packed_rows`]: what was expected and what `obj` is.
+/// The unaligned case of [`packed_inputs`]: the 5·N values copied bytewise.
+///
+/// # Safety
+/// `data` points at 5·N readable f64 values (any alignment).
+#[cold]
+#[inline(never)]
+unsafe fn packed_copy<const N: usize>(data: *const f64) -> (Measurement<f64, N>, Reference<f64, N>) {
+    let row = |r: usize| {
+        let mut v = SVector::<f64, N>::zeros();
+        // SAFETY: row r is N values at data + r·N (the caller's contract), copied bytewise.
+        unsafe { core::ptr::copy_nonoverlapping(data.add(r * N).cast::<u8>(), v.as_mut_ptr().cast::<u8>(), N * core::mem::size_of::<f64>()) };
+        v
+    };
+    (Measurement { q: row(0), qd: row(1) }, Reference { q: row(2), qd: row(3), qdd: row(4) })
+}
+
+/// The `ArrayError` of [`packed_inputs`]: what was expected and what `obj` is.
 #[cold]
 #[inline(never)]
 fn packed_error(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyErr {
@@ -278,13 +324,21 @@ fn packed_error(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyErr {
 
 /// The `out=` argument of the steps: a writeable C-contiguous float64 ndarray of shape
 /// `(len,)`, checked before the step runs (a loop that passes it allocates nothing).
+#[inline(always)]
 pub fn out_fields(out: &Bound<'_, PyAny>, len: usize) -> PyResult<OutFields> {
     const WANT: i32 = npyffi::NPY_ARRAY_C_CONTIGUOUS | npyffi::NPY_ARRAY_WRITEABLE;
     match f64_vector_fields(out, len) {
         // SAFETY: `f` points at the fields of a live array object (`out` is borrowed).
         Some(f) if unsafe { (*f).flags } & WANT == WANT => Ok(OutFields(f)),
-        _ => Err(errors::array_error(out.py(), format!("out: expected a writeable C-contiguous float64 ndarray of shape {}", shape_str(&[len])))),
+        _ => Err(out_error(out.py(), len)),
     }
+}
+
+/// The `ArrayError` of [`out_fields`].
+#[cold]
+#[inline(never)]
+fn out_error(py: Python<'_>, len: usize) -> PyErr {
+    errors::array_error(py, format!("out: expected a writeable C-contiguous float64 ndarray of shape {}", shape_str(&[len])))
 }
 
 /// A checked `out=` array (see [`out_fields`]); valid while the array object is borrowed.

@@ -5,7 +5,9 @@
 //! forwards to the Rust crates and converts the result back. The only logic here is input
 //! conversion (any float array-like of the right shape, with a `ValueError` naming the
 //! argument and the expected shape otherwise) and the mapping of Rust errors onto the Python
-//! exception hierarchy defined in `python/mstfl/_errors.py`.
+//! exception hierarchy defined in `python/mstfl/_errors.py`. Every method is pyo3's
+//! `#[pymethods]` except the controllers' `step_packed`, a hand-written `METH_FASTCALL`
+//! method (`fastcall.rs`: the one entry point whose call overhead is a target).
 //!
 //! Joint counts: models, gains, limits, nominals, controllers and the TDE condition work for
 //! every `N` from 1 to `MAX_N` = 16. A Python class cannot be generic, so each holds an enum
@@ -20,6 +22,7 @@ mod controllers;
 mod convert;
 mod errors;
 mod exclusive;
+mod fastcall;
 mod gains;
 mod interrupt;
 mod ints;
@@ -73,6 +76,17 @@ mod _mstfl {
         // The package version: the workspace version (Cargo.toml), which maturin also gives the
         // wheel (pyproject.toml `dynamic = ["version"]`), so there is one place to change it.
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        // The controllers' `step_packed` (a METH_FASTCALL method: crate::fastcall).
+        {
+            use crate::controllers::{PyCtc, PyMstfltdc, PyPid, PyStsmc, PyTdc};
+            use crate::fastcall::install;
+            let py = m.py();
+            install::<PyMstfltdc>(py)?;
+            install::<PyStsmc>(py)?;
+            install::<PyTdc>(py)?;
+            install::<PyCtc>(py)?;
+            install::<PyPid>(py)?;
+        }
         m.add("N", crate::convert::N)?;
         m.add("MAX_N", crate::convert::MAX_N)?;
         m.add("PAPER_TABLE_2", srex_report::reproduce::PAPER_TABLE_2.to_vec())?;
