@@ -12,6 +12,12 @@
 //! closed-loop run (MSTFLTDC on the analytic plant, triangle task, encoder quantisation and
 //! backward-difference velocity: `common::record`), cycled; at each wrap-around the
 //! controller is reset (outside the timing) so the trajectory stays continuous for it.
+//! Before each timed step the sample is copied, untimed, into one `Measurement` and one
+//! `Reference` the loop keeps, as a control loop's sensor read fills its buffer right before
+//! the step: the step is timed on inputs where a control loop has them (just written, in L1).
+//! Diagnostic rows ("inputs read from the recording") time the step on the 4.5 MB recording
+//! itself instead, so that the step's first loads of each sample miss the caches: that is the
+//! harness's streaming, which no deployed loop does.
 //! Every step is timed on its own with the time-stamp counter (`lfence; rdtsc; lfence`,
 //! calibrated against `Instant`; `Instant` on other architectures). The timer's own cost —
 //! the median of back-to-back reads — is printed and subtracted from every sample. Every
@@ -19,9 +25,8 @@
 //! fault or reallocation lands between two timed steps. Pin the process to one core
 //! (`taskset -c 1 …`) so that it does not migrate mid-run.
 //!
-//! Besides the distribution per variant it prints: the same step on inputs copied, untimed,
-//! into a buffer the loop keeps (as a driver fills its sensor buffer: the step without the
-//! recording's cache misses); which samples saturate (one untimed replay) and the p50 / p99.9
+//! Besides the distribution per variant it prints: the same step on inputs read from the
+//! recording (above); which samples saturate (one untimed replay) and the p50 / p99.9
 //! of the saturated steps apart from the others (a saturated step also computes the realised
 //! acceleration, for the RNEA nominal an ABA); and noise floors, fixed workloads of the same
 //! median length timed the same way.
@@ -138,13 +143,20 @@ enum Entry {
     Step,
     /// `Controller::step_into`, the breakdown written into one caller-owned `Output`.
     StepInto,
-    /// `Controller::step_into` on inputs first copied, untimed, from the recording into one
-    /// `Measurement` and one `Reference` the loop keeps (as a driver fills its sensor buffer
-    /// before the step): the step without the cache misses of streaming a 4.5 MB recording.
-    StepIntoHot,
 }
 
-fn run<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Controller<T, N, L, M>, samples: &[Sample<T>], steps: usize, timer: &Timer, entry: Entry) -> Run {
+/// Where the timed step reads its inputs.
+#[derive(Clone, Copy, PartialEq)]
+enum Inputs {
+    /// The sample first copied, untimed, into one `Measurement` and one `Reference` the loop
+    /// keeps (as a control loop's sensor read fills its buffer right before the step).
+    Buffer,
+    /// The sample in the 4.5 MB recording itself: the step's loads of it miss the caches (a
+    /// diagnostic of the harness's streaming).
+    Recording,
+}
+
+fn run<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Controller<T, N, L, M>, samples: &[Sample<T>], steps: usize, timer: &Timer, entry: Entry, inputs: Inputs) -> Run {
     let dt = T::lit(common::DT);
     let f = |x: T| nalgebra::try_convert::<T, f64>(x).unwrap();
     for s in samples.iter().take(10_000) {
@@ -154,6 +166,8 @@ fn run<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Controller<T, N,
     let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::with_capacity(steps), sat: Vec::with_capacity(steps) };
     let (mut chunk_ns, mut chunk_s, mut chunk_sat) = ([0.0f64; CHUNK], [0.0f64; CHUNK], [false; CHUNK]);
     let mut held = Output::zeros();
+    // The loop's sensor buffer (`Inputs::Buffer`): one place, written before every step.
+    let mut buffer;
     let mut k = 0usize;
     let mut c = 0usize;
     for _ in 0..steps {
@@ -163,26 +177,26 @@ fn run<T: Scalar, L: Law<T, N>, M: NominalModel<T, N>>(mut ctl: Controller<T, N,
         }
         let s = &samples[k];
         k += 1;
+        let (meas, reference) = match inputs {
+            Inputs::Buffer => {
+                // The copy reads the sample from the recording; the step reads the copy.
+                buffer = (s.meas, s.reference);
+                black_box(&mut buffer);
+                (&buffer.0, &buffer.1)
+            }
+            Inputs::Recording => (&s.meas, &s.reference),
+        };
         let (t0, r, t1);
         match entry {
             Entry::Step => {
                 t0 = ticks();
-                let o = ctl.step(black_box(&s.meas), black_box(&s.reference), black_box(dt));
+                let o = ctl.step(black_box(meas), black_box(reference), black_box(dt));
                 t1 = ticks();
                 r = black_box(o).map(|o| held = o);
             }
-            Entry::StepIntoHot => {
-                // The copy reads the sample from the recording; the step reads the copy.
-                let mut hot = (s.meas, s.reference);
-                black_box(&mut hot);
-                t0 = ticks();
-                let o = ctl.step_into(black_box(&hot.0), black_box(&hot.1), black_box(dt), black_box(&mut held));
-                t1 = ticks();
-                r = black_box(o);
-            }
             Entry::StepInto => {
                 t0 = ticks();
-                let o = ctl.step_into(black_box(&s.meas), black_box(&s.reference), black_box(dt), black_box(&mut held));
+                let o = ctl.step_into(black_box(meas), black_box(reference), black_box(dt), black_box(&mut held));
                 t1 = ticks();
                 r = black_box(o);
             }
@@ -309,11 +323,12 @@ fn spin_run(target_ns: f64, steps: usize, timer: &Timer) -> Run {
 }
 
 /// The same as [`spin_run`], but each step also reads the next recorded sample (the same
-/// stream of inputs the controller reads) and reads and writes a 1 KiB state buffer (about
-/// the controller's state, gains and `Output`), with no data-dependent branch: a fixed
-/// workload with the step's memory footprint. Its tail is the machine's memory system
-/// (lines evicted by other tenants between two steps), not the code's.
-fn mem_spin_run(target_ns: f64, samples: &[Sample<f64>], steps: usize, timer: &Timer) -> Run {
+/// stream of inputs the controller reads, from the loop's buffer or from the recording as
+/// `inputs` says) and reads and writes a 1 KiB state buffer (about the controller's state,
+/// gains and `Output`), with no data-dependent branch: a fixed workload with the step's
+/// memory footprint. Its tail is the machine's memory system (lines evicted by other tenants
+/// between two steps), not the code's.
+fn mem_spin_run(target_ns: f64, samples: &[Sample<f64>], steps: usize, timer: &Timer, inputs: Inputs) -> Run {
     let mut state = vec![1.0f64; 128];
     let mut touch = |s: &Sample<f64>, n: usize| {
         let mut x = 0.0f64;
@@ -349,8 +364,13 @@ fn mem_spin_run(target_ns: f64, samples: &[Sample<f64>], steps: usize, timer: &T
     let n = (((target_ns - base) / per).max(0.0)) as usize;
     let mut out = Run { ns: Vec::with_capacity(steps), min_s: Vec::new(), sat: Vec::new() };
     let mut chunk = [0.0f64; CHUNK];
+    let mut buffer;
     for k in 0..steps {
-        let s = &samples[k % samples.len()];
+        let mut s = &samples[k % samples.len()];
+        if inputs == Inputs::Buffer {
+            buffer = Sample { meas: s.meas, reference: s.reference };
+            s = black_box(&buffer);
+        }
         let t0 = ticks();
         touch(s, n);
         let t1 = ticks();
@@ -503,32 +523,36 @@ fn main() {
     let const32 = || Controller::with_law(MstflLaw::new(g32), common::constant_inertia::<f32>(), cfg32).unwrap();
     let rnea64 = || Controller::with_law(MstflLaw::new(g64), common::rnea_nominal::<f64>(), cfg64).unwrap();
     let rnea32 = || Controller::with_law(MstflLaw::new(g32), common::rnea_nominal::<f32>(), cfg32).unwrap();
-    let c64 = run(const64(), &s64, steps, &timer, Entry::Step);
+    use {Entry::*, Inputs::*};
+    let c64 = run(const64(), &s64, steps, &timer, Step, Buffer);
     row("constant-inertia f64, step", &c64);
-    let c32 = run(const32(), &s32, steps, &timer, Entry::Step);
+    let c32 = run(const32(), &s32, steps, &timer, Step, Buffer);
     row("constant-inertia f32, step", &c32);
-    let i64_ = run(const64(), &s64, steps, &timer, Entry::StepInto);
+    let i64_ = run(const64(), &s64, steps, &timer, StepInto, Buffer);
     row("constant-inertia f64, step_into", &i64_);
-    let i32_ = run(const32(), &s32, steps, &timer, Entry::StepInto);
+    let i32_ = run(const32(), &s32, steps, &timer, StepInto, Buffer);
     row("constant-inertia f32, step_into", &i32_);
-    let r64 = run(rnea64(), &s64, steps, &timer, Entry::Step);
+    let r64 = run(rnea64(), &s64, steps, &timer, Step, Buffer);
     row("RNEA f64, step", &r64);
-    let r32 = run(rnea32(), &s32, steps, &timer, Entry::Step);
+    let r32 = run(rnea32(), &s32, steps, &timer, Step, Buffer);
     row("RNEA f32, step", &r32);
-    let ri64 = run(rnea64(), &s64, steps, &timer, Entry::StepInto);
+    let ri64 = run(rnea64(), &s64, steps, &timer, StepInto, Buffer);
     row("RNEA f64, step_into", &ri64);
-    let h64 = run(const64(), &s64, steps, &timer, Entry::StepIntoHot);
-    row("constant-inertia f64, step_into, inputs in a hot buffer", &h64);
-    let h32 = run(const32(), &s32, steps, &timer, Entry::StepIntoHot);
-    row("constant-inertia f32, step_into, inputs in a hot buffer", &h32);
-    let rh64 = run(rnea64(), &s64, steps, &timer, Entry::StepIntoHot);
-    row("RNEA f64, step_into, inputs in a hot buffer", &rh64);
     let floor1 = spin_run(dist(&c64.ns).p50, steps, &timer);
     row(&format!("noise floor: fixed {:.0} ns workload", dist(&c64.ns).p50), &floor1);
     let floor2 = spin_run(dist(&r64.ns).p50, steps, &timer);
     row(&format!("noise floor: fixed {:.0} ns workload", dist(&r64.ns).p50), &floor2);
-    let floor3 = mem_spin_run(dist(&i64_.ns).p50, &s64, steps, &timer);
+    let floor3 = mem_spin_run(dist(&i64_.ns).p50, &s64, steps, &timer, Buffer);
     row(&format!("noise floor: fixed {:.0} ns workload with the step's memory traffic", dist(&i64_.ns).p50), &floor3);
+    // Diagnostics: the same steps on inputs read from the recording (cache misses of the
+    // harness's streaming, see the module doc), and the matching floor.
+    for (name, ctl, entry) in [("constant-inertia f64, step", const64(), Step), ("constant-inertia f64, step_into", const64(), StepInto)] {
+        row(&format!("{name}, inputs read from the recording"), &run(ctl, &s64, steps, &timer, entry, Recording));
+    }
+    row("constant-inertia f32, step_into, inputs read from the recording", &run(const32(), &s32, steps, &timer, StepInto, Recording));
+    row("RNEA f64, step_into, inputs read from the recording", &run(rnea64(), &s64, steps, &timer, StepInto, Recording));
+    let floor4 = mem_spin_run(dist(&i64_.ns).p50, &s64, steps, &timer, Recording);
+    row(&format!("noise floor: fixed {:.0} ns workload with the step's memory traffic, inputs read from the recording", dist(&i64_.ns).p50), &floor4);
 
     // `--dump-ns FILE`: per step of the constant-inertia f64 `step_into` run, the sample
     // index, the time, min |s| and the number of subnormal entries (to look for a pattern
