@@ -5,8 +5,9 @@
 //! flag taken for the duration of one call, a mutex that never waits. Taking it is one atomic
 //! compare-exchange, releasing it one release store (`std::sync::Mutex::try_lock` and its
 //! guard cost a second locked instruction, an exchange to wake waiters that cannot exist here,
-//! and two reads of the panic count for poisoning: about a fifth of `step_packed`'s own cost
-//! beside the step). Under the GIL two calls on one
+//! and two reads of the panic count for poisoning: about 20 of the 431 instructions pyo3's
+//! `step_packed` added to the step, and each locked instruction also waits for the store buffer
+//! to drain). Under the GIL two calls on one
 //! object overlap only when the first runs Python code while it holds the state (converting
 //! an array-like with a Python `__array__`, a pandas Series, ...) and another thread takes the
 //! GIL meanwhile; the second call then raises `mstfl.ConcurrentUseError` (a `RuntimeError`
