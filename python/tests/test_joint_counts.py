@@ -493,7 +493,7 @@ def test_step_packed_signature_arguments_and_dt(cls):
             ctl.step_packed(x, bad, out)
         assert isinstance(ei.value.__cause__, TypeError)
     assert ctl.last_output is None  # nothing above reached the step
-    # dt as anything float() accepts without conversion from text: a numpy float, an int.
+    # dt as a numpy float (float64 or float32: PyFloat_AsDouble through __float__).
     ref = _packed_pair_makers(7)[["Mstfltdc", "Stsmc", "Tdc", "Ctc", "Pid"].index(cls)]()
     for dt in (np.float64(1e-3), np.float32(1e-3)):
         assert ctl.step_packed(x, dt, out) is out

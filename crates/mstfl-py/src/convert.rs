@@ -268,7 +268,11 @@ pub fn packed_inputs<'a, const N: usize>(
     // `Measurement` followed by a `Reference` (layouts above; every bit pattern is an f64),
     // borrowed for `'a`, as long as `obj` is: the array object keeps its data alive, and no
     // Python code runs while the step reads them (see `vec_fast`; nothing in this extension
-    // writes an input array). Unaligned, the bytes are copied.
+    // writes an input array). Unaligned, the bytes are copied. Not covered, as for any C
+    // extension reading an array: another thread writing the same memory with the GIL
+    // released (a large numpy operation on a base array of `x`) is the caller's data race;
+    // the copy this replaced did not make that sound either, and whatever values the step
+    // reads, its torque is finite (mstfl-core: every torque the step returns is finite).
     unsafe {
         let tp = pyo3::ffi::Py_TYPE(obj.as_ptr());
         if tp == array_type || pyo3::ffi::PyType_IsSubtype(tp, array_type) != 0 {

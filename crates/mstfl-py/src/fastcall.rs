@@ -4,8 +4,9 @@
 //!
 //! Everything else is a `#[pymethods]` method. For `step_packed` pyo3's generic method glue
 //! was most of the cost beside the step (callgrind, instructions per call on Python 3.11):
-//! its trampoline, argument parser and `f64` extraction about 190 of the 318 that the call
-//! added to the Rust step, against 98 for a whole trivial call; and a `METH_FASTCALL |
+//! its trampoline and attach guard, argument parser and `f64` extraction were 201 of the 431
+//! instructions the method added to `step_into`, against 106 for a trivial call's whole Rust
+//! side (`BENCHMARKS.md`, "Step cost and tail"; 138 with this method); and a `METH_FASTCALL |
 //! METH_KEYWORDS` method, the only kind pyo3 generates, is not specialised by CPython 3.11's
 //! call instruction (`PRECALL_NO_KW_METHOD_DESCRIPTOR_FAST` takes plain `METH_FASTCALL`), so it
 //! pays a generic vectorcall as well. Here the method is a `PyMethodDef` with `METH_FASTCALL`,
